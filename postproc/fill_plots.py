@@ -1,0 +1,92 @@
+"""Figures of one fill record folder: draft force, PDR maps, particle snapshots (reads records only)."""
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
+
+from yade_scripts import bucket as bucket_mod  # noqa: E402  (pure geometry, no YADE)
+
+from .records import load_fill  # noqa: E402
+
+
+def _bucket_outline(meta, force, d_mm):
+    row = force.iloc[(force.disp_mm - d_mm).abs().argmin()]
+    pts = bucket_mod.place(bucket_mod.profile(meta["parameters"]["bucket"]),
+                           (row.bucket_x_mm / 1e3, row.bucket_y_mm / 1e3), np.radians(row.bucket_rot_deg))
+    return pts * 1e3
+
+
+def _discs(ax, df, values, cmap, vmin, vmax, label):
+    circles = [Circle((x, y), r) for x, y, r in zip(df.x_mm, df.y_mm, df.r_mm)]
+    pc = PatchCollection(circles, cmap=cmap, linewidths=0)
+    pc.set_array(np.asarray(values))
+    pc.set_clim(vmin, vmax)
+    ax.add_collection(pc)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    plt.colorbar(pc, ax=ax, label=label, shrink=0.7)
+
+
+def plot_force(folder, ax=None, label=None):
+    """Plot draft force (rig scale) against displacement; return the figure."""
+    meta, force = load_fill(folder)
+    fig = None
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(force.disp_mm, force.draft_N, lw=0.5, alpha=0.4, label=None if label else "sampled")
+    smooth = force.draft_N.rolling(25, center=True, min_periods=1).mean()
+    ax.plot(force.disp_mm, smooth, lw=1.5, label=label or "moving mean (25 samples)")
+    ax.set_xlabel("bucket displacement (mm)")
+    ax.set_ylabel("draft force at 200 mm width (N)")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def plot_map(folder, kind, d_mm, ax=None):
+    """Plot a PDR map ('pdr') or a velocity snapshot ('snap') at d_mm with the bucket; return the figure."""
+    folder = Path(folder)
+    meta, force = load_fill(folder)
+    df = pd.read_csv(folder / f"{kind}_{d_mm}mm.csv")
+    fig = None
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(10, 3.5))
+    if kind == "pdr":
+        _discs(ax, df, df.pdr.clip(0, 1), "viridis", 0, 1, "PDR = |particle disp.| / |bucket disp.|")
+    else:
+        _discs(ax, df, np.hypot(df.vx_m_s, df.vy_m_s), "magma", 0, None, "speed (m/s)")
+    pts = _bucket_outline(meta, force, d_mm)
+    ax.plot(pts[:, 0], pts[:, 1], "r-", lw=2)
+    ax.set_title(f"{meta['parameters']['material']['name']}: {kind.upper()} at {d_mm} mm")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    return fig
+
+
+def write_figures(folder):
+    """Write force.png, pdr_<D>mm.png (100, 500, 800 or what exists) and snap_<D>mm.png; return paths."""
+    folder = Path(folder)
+    meta, _ = load_fill(folder)
+    paths = []
+    fig = plot_force(folder)
+    fig.savefig(folder / "force.png", dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    paths.append(folder / "force.png")
+    marks = meta["snapshots"]
+    for kind in ("pdr", "snap"):
+        wanted = [m for m in marks if m in (100, 500, 800)] or marks[-1:]
+        if kind == "snap":
+            wanted = sorted({marks[0], marks[len(marks) // 2], marks[-1]})
+        for d in wanted:
+            if (folder / f"{kind}_{d}mm.csv").exists():
+                fig = plot_map(folder, kind, d)
+                fig.savefig(folder / f"{kind}_{d}mm.png", dpi=110, bbox_inches="tight")
+                plt.close(fig)
+                paths.append(folder / f"{kind}_{d}mm.png")
+    return paths

@@ -1,0 +1,20 @@
+"""Reading run records (no YADE needed): refuses folders whose meta.json is not complete."""
+from pathlib import Path
+
+import pandas as pd
+
+from yade_scripts.records import IncompleteRecord, read_meta  # noqa: F401  (re-exported)
+
+
+def load_fill(folder):
+    """Return (meta, force DataFrame) of a complete fill record folder."""
+    meta = read_meta(folder)
+    return meta, pd.read_csv(Path(folder) / "force.csv")
+
+
+def windowed_mean(force, column, lo_mm, hi_mm):
+    """Return the mean of `column` over lo_mm <= disp_mm <= hi_mm."""
+    sel = force[(force.disp_mm >= lo_mm) & (force.disp_mm <= hi_mm)]
+    if sel.empty:
+        raise ValueError(f"no samples between {lo_mm} and {hi_mm} mm")
+    return float(sel[column].mean())

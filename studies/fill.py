@@ -1,0 +1,66 @@
+"""2D bucket filling in corn: `yade -n -x studies/fill.py [options]` or `/usr/bin/python3 studies/fill.py`.
+
+Runs the preset (default: studies/presets/default.toml) and writes the records contract
+(meta.json, force.csv, snap_/pdr_ CSVs, stress CSV, PNGs) to --out.
+"""
+import argparse
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+from yade_scripts import runtime, validate  # noqa: E402
+
+runtime.start_run()  # first thing: close the yade launcher's servers, bound stderr
+
+
+def parse(argv):
+    from yade_scripts.fill import preset_names
+    ap = argparse.ArgumentParser(prog="studies/fill.py", description="2D DEM bucket filling in corn (YADE).")
+    ap.add_argument("--material", help="material TOML (default: the preset's)")
+    ap.add_argument("--distance", type=float, metavar="MM", help="drag distance in mm (default 800)")
+    ap.add_argument("--speed", type=float, metavar="MM_S", help="drag speed in mm/s (default: preset)")
+    ap.add_argument("--seed", type=int, help="bed seed (default: preset)")
+    ap.add_argument("--preset", default="default", help=f"one of: {', '.join(preset_names())}")
+    ap.add_argument("--mode", choices=("path", "free"), help="vertical motion: prescribed path or free")
+    ap.add_argument("--path", metavar="CSV", help="path file (disp_mm, dx_mm, dy_mm, rot_deg)")
+    ap.add_argument("--out", help="output folder (default runs/fill-<preset>)")
+    ap.add_argument("--force", action="store_true", help="overwrite an existing output folder")
+    ap.add_argument("--resume", action="store_true", help="continue from the last checkpoint in --out")
+    ap.add_argument("--no-figures", action="store_true", help="skip the PNGs")
+    return ap.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse(sys.argv[1:] if argv is None else argv)
+    from yade_scripts import fill, records
+    from yade_scripts.validate import InputError
+    over = {"bed": {"seed": args.seed}, "run": {}, "motion": {"mode": args.mode, "path_file": args.path}}
+    if args.distance is not None:
+        over["run"]["distance_m"] = validate.number("--distance", args.distance, lo=0, lo_open=True) / 1e3
+    if args.speed is not None:
+        over["motion"]["speed_m_s"] = validate.number("--speed", args.speed, lo=0, lo_open=True) / 1e3
+    cfg = fill.load_config(args.preset, args.material, over)
+    out = records.prepare_out_dir(args.out or os.path.join("runs", f"fill-{args.preset}"), args.force, args.resume)
+    if args.resume:
+        saved = records.json.loads((out / "meta.json").read_text())["parameters"]
+        if saved != records.json.loads(records.json.dumps(cfg, default=str)):
+            raise InputError(f"--resume: options differ from the run in {str(out)!r}")
+    run = fill.FillRun(cfg, out)
+    try:
+        meta = run.run(resume=args.resume)
+    except RuntimeError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 3
+    if not args.no_figures:
+        from postproc.fill_plots import write_figures
+        write_figures(out)
+    s = meta["summary"]
+    print(f"done: {s['particles']} particles, {meta['steps']} steps, {meta['wall_s']:.0f} s wall; mean draft "
+          f"{s['mean_draft_N']:.1f} N over {s['window_mm'][0]:.0f}-{s['window_mm'][1]:.0f} mm; "
+          f"fill {s['fill_mass_kg']:.2f} kg; records in {out}")
+    return 0
+
+
+if __name__ in ("__main__", "builtins"):
+    validate.cli_main(main)

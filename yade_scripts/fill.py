@@ -1,0 +1,290 @@
+"""The 2D bucket-filling run: preset -> scene -> drag loop -> records (see records contract in README).
+
+Assumptions of the scene (sources in the preset, material file and modules):
+  - 2D layer of discs, thickness t = mean diameter; forces scaled to the rig's 200 mm width.
+  - bed rained under gravity into a steel box and settled (packing.SETTLE); cached on disk;
+  - rigid bucket of facets (bucket.py) with the tooth engaged at the start;
+  - constant horizontal drag speed, vertical motion prescribed (default) or free (motion.py);
+  - fixed time step packing.stable_dt; Cundall damping from the material file;
+  - records sampled by displacement; PDR over `pdr_step_m` after every snapshot mark.
+"""
+import copy
+import json
+import math
+import os
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from . import RIG_WIDTH_M, bucket as bucket_mod, materials, motion, packing, recorders, records
+from . import validate as v
+
+ROOT = Path(__file__).resolve().parents[1]
+PRESETS = ROOT / "studies" / "presets"
+SECTIONS = {
+    "material": None,
+    "particles": {"d_mean_m", "d_spread"},
+    "bed": {"length_m", "depth_m", "seed"},
+    "bucket": set(bucket_mod.DEFAULTS),
+    "motion": {"mode", "speed_m_s", "start_x_m", "engage_m", "dig_angle_deg", "max_depth_m",
+               "effective_weight_N", "bucket_mass_kg", "path_file"},
+    "run": {"distance_m", "sample_m", "snapshot_every_m", "pdr_step_m", "checkpoint_every_m", "checkpoint_wall_s"},
+}
+
+
+def preset_names():
+    """Return the names of the presets in studies/presets."""
+    return sorted(p.stem for p in PRESETS.glob("*.toml"))
+
+
+def load_config(preset="default", material=None, overrides=None):
+    """Return the checked run configuration: a preset, a material file and command-line overrides."""
+    v.choice("--preset", preset, preset_names())
+    cfg = tomllib.loads((PRESETS / f"{preset}.toml").read_text())
+    cfg["preset"] = preset
+    for section, values in (overrides or {}).items():
+        cfg.setdefault(section, {}).update({k: val for k, val in values.items() if val is not None})
+    mat_path = Path(material or cfg["material"])
+    mat = materials.load(mat_path if mat_path.is_absolute() or mat_path.exists() else ROOT / mat_path)
+    for k, val in cfg.get("particles", {}).items():
+        mat["particles"][k] = val
+    cfg["material"] = materials.check(mat, mat.get("name", "material"))
+    return check_config(cfg)
+
+
+def check_config(cfg):
+    """Return cfg after checking every field's type and range (raises InputError)."""
+    v.known_keys("preset", {k: 1 for k in cfg if k != "preset"}, SECTIONS)
+    for s in ("bed", "motion", "run"):
+        v.known_keys(s, cfg.get(s, {}), SECTIONS[s])
+    bed, mo, run = cfg["bed"], cfg["motion"], cfg["run"]
+    cfg["bucket"] = bucket_mod.check(cfg.get("bucket"))
+    d = cfg["material"]["particles"]["d_mean_m"]
+    v.number("bed.length_m", bed["length_m"], lo=20 * d, hi=20.0)
+    v.number("bed.depth_m", bed["depth_m"], lo=8 * d, hi=5.0)
+    v.number("--seed", bed["seed"], lo=0, hi=2**31 - 1, integer=True)
+    v.choice("motion.mode", mo["mode"], ("path", "free"))
+    v.number("--speed", mo["speed_m_s"] * 1e3, lo=0, lo_open=True, hi=2000)
+    length = bucket_mod.length(cfg["bucket"])
+    v.number("motion.start_x_m", mo["start_x_m"], lo=length + 2 * d, hi=bed["length_m"])
+    v.number("motion.engage_m", mo["engage_m"], lo=0, hi=0.5 * bed["depth_m"])
+    v.number("motion.dig_angle_deg", mo["dig_angle_deg"], lo=-30, hi=45)
+    v.number("motion.max_depth_m", mo["max_depth_m"], lo=0, hi=0.7 * bed["depth_m"])
+    v.number("motion.effective_weight_N", mo["effective_weight_N"], lo=0)
+    v.number("motion.bucket_mass_kg", mo["bucket_mass_kg"], lo=0, lo_open=True)
+    room = bed["length_m"] - mo["start_x_m"] - 10 * d
+    v.number("--distance", run["distance_m"] * 1e3, lo=0, lo_open=True, hi=room * 1e3)
+    v.number("run.sample_m", run["sample_m"], lo=1e-4, hi=0.05)
+    v.number("run.snapshot_every_m", run["snapshot_every_m"], lo=run["sample_m"])
+    v.number("run.pdr_step_m", run["pdr_step_m"], lo=run["sample_m"], hi=0.05)
+    v.number("run.checkpoint_every_m", run["checkpoint_every_m"], lo=run["sample_m"])
+    v.number("run.checkpoint_wall_s", run["checkpoint_wall_s"], lo=1)
+    if mo.get("path_file"):
+        motion.read_path(mo["path_file"])
+    return cfg
+
+
+class FillRun:
+    """One fill: build or resume the scene, drag the bucket, write records to `out`."""
+
+    def __init__(self, cfg, out, log=print):
+        self.cfg, self.out, self.log = cfg, Path(out), log
+        self.mat = cfg["material"]
+        self.t = materials.thickness(self.mat)
+        self.rows, self.marks, self.pdr_start = [], [], {}
+        self.wall_before = 0.0
+        self.k = 0  # number of samples done
+
+    # -- building ----------------------------------------------------------------------------
+    def build(self):
+        """Make the bed (cached), place the bucket with the tooth engaged, install the engines."""
+        from yade import O
+        from yade.wrapper import ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Box_Aabb, \
+            Bo1_Facet_Aabb, NewtonIntegrator
+        bed, mo = self.cfg["bed"], self.cfg["motion"]
+        self.bed = packing.make_bed(O, self.mat, bed["length_m"], bed["depth_m"], bed["seed"], log=self.log)
+        x0 = mo["start_x_m"]
+        surf = packing.surface_height(O, x0 - bucket_mod.length(self.cfg["bucket"]), x0 + 0.05)
+        self.start = (x0, surf - mo["engage_m"])
+        bk = bucket_mod.Bucket(O, self.cfg["bucket"], self.bed["steel_mat"], self.start, self.t)
+        removed = self._clear_bucket(O, bk)
+        self.log(f"bucket: tooth at x {x0 * 1e3:.0f} mm, {mo['engage_m'] * 1e3:.0f} mm below the surface "
+                 f"({surf * 1e3:.1f} mm); {removed} overlapping grains removed")
+        O.engines = [ForceResetter(),
+                     InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()]),
+                     materials.interaction_loop(self.mat, self.bed["grain_mat"], self.bed["steel_mat"]),
+                     NewtonIntegrator(gravity=(0, -9.81, 0), damping=self.mat["contact"]["damping"], label="newton")]
+        O.dt = packing.stable_dt(self.mat)
+        self.facets = bk.ids
+        self.grain_ids = [b.id for b in packing.grains(O)]
+
+    def _clear_bucket(self, O, bk):
+        """Erase grains overlapping the bucket's facets or inside its polygon; return how many."""
+        pts, poly = bk.points(), bk.polygon()
+        doomed = []
+        for b in packing.grains(O):
+            c = np.array(b.state.pos)[:2]
+            near = min(bucket_mod.segment_distance(c, a, e)[0][0] for a, e in zip(pts[:-1], pts[1:]))
+            if near < b.shape.radius or bucket_mod.inside(poly, c)[0]:
+                doomed.append(b.id)
+        for i in doomed:
+            O.bodies.erase(i)
+        return len(doomed)
+
+    def _bucket(self, O):
+        """Return a Bucket view of the facets in the scene at the tracked pose."""
+        bk = bucket_mod.Bucket.__new__(bucket_mod.Bucket)
+        bk.params, bk.local = self.cfg["bucket"], bucket_mod.profile(self.cfg["bucket"])
+        bk.ids, bk.tip, bk.rot, bk.start_x = self.facets, np.array(self.pose[:2]), self.pose[2], self.start[0]
+        return bk
+
+    # -- checkpoints -------------------------------------------------------------------------
+    def checkpoint(self, O, wall):
+        """Save the scene and the recorder state atomically; checkpoint.json (written last) names them."""
+        name = f"checkpoint-{self.k:06d}.yade.gz"
+        tmp = self.out / (".tmp-" + name)
+        O.save(str(tmp))
+        os.replace(tmp, self.out / name)
+        records.write_csv(self.out / "force.csv", recorders.FORCE_COLUMNS, self.rows)
+        state = dict(k=self.k, state=name, pose=list(self.pose), vy=getattr(self.motion, "vy", 0.0),
+                     marks=self.marks, rows=self.rows, wall_s=wall,
+                     pdr_start=self.pdr_start, start=list(self.start),
+                     facets=self.facets, grain_ids=self.grain_ids, bed=self.bed, dt=O.dt)
+        records.write_json(self.out / "checkpoint.json", state)
+        for p in self.out.glob("checkpoint-*.yade.gz"):
+            if p.name != name:
+                p.unlink()
+        O.load(str(self.out / name))  # continue from the saved state, so a resumed run is bitwise the same
+
+    def resume(self):
+        """Restore the scene and the recorder state from the last checkpoint."""
+        from yade import O
+        st = json.loads((self.out / "checkpoint.json").read_text())
+        O.load(str(self.out / st["state"]))
+        self.k, self.pose, self.marks, self.rows = st["k"], tuple(st["pose"]), st["marks"], st["rows"]
+        self.pdr_start = {int(k): val for k, val in st["pdr_start"].items()}
+        self.start, self.facets, self.grain_ids, self.bed = tuple(st["start"]), st["facets"], st["grain_ids"], st["bed"]
+        self.wall_before = st["wall_s"]
+        self.resumed_vy = st["vy"]
+        self.log(f"resumed at {self.k * self.cfg['run']['sample_m'] * 1e3:.0f} mm from {st['state']}")
+
+    # -- the drag ----------------------------------------------------------------------------
+    def run(self, resume=False):
+        """Drag the bucket over the distance (plus the last PDR step); write records; return meta."""
+        from yade import O
+        from .runtime import yade_version
+        run, mo = self.cfg["run"], self.cfg["motion"]
+        t_wall = time.time()
+        if resume:
+            self.resume()
+        else:
+            self.build()
+            self.pose = (self.start[0], self.start[1], 0.0)
+            self.meta = self._meta(complete=False)
+            records.write_json(self.out / "meta.json", self.meta)
+        if mo["mode"] == "path":
+            self.motion = motion.PrescribedPath(self.start, mo["engage_m"], mo["dig_angle_deg"], mo["max_depth_m"],
+                                                mo.get("path_file"))
+        else:
+            self.motion = motion.FreeVertical(mo["effective_weight_N"], mo["bucket_mass_kg"], self.t)
+            self.motion.vy = getattr(self, "resumed_vy", 0.0)
+        ds = run["sample_m"]
+        n_total = int(round((run["distance_m"] + run["pdr_step_m"]) / ds))
+        steps = max(1, int(round(ds / (mo["speed_m_s"] * O.dt))))
+        every_snap, every_ckpt = int(round(run["snapshot_every_m"] / ds)), int(round(run["checkpoint_every_m"] / ds))
+        pdr_n = int(round(run["pdr_step_m"] / ds))
+        ke_limit = 1e3 * len(self.grain_ids) * packing.disc_mass(self.mat, packing.radius_range(self.mat)[1]) * \
+            (mo["speed_m_s"] ** 2 + 9.81 * self.mat["particles"]["d_mean_m"])
+        bk = self._bucket(O)
+        if isinstance(self.motion, motion.FreeVertical):
+            self.motion.attach(O, bk) if not resume else self._reattach(O, bk)
+        last_ckpt_wall, last_print = time.time(), 0.0
+        if not resume:
+            self._marks(O, bk, 0, every_snap, pdr_n)
+        while self.k < n_total:
+            wall = self.wall_before + time.time() - t_wall
+            self.motion.step(bk, O, (self.k + 1) * ds, steps * O.dt)
+            O.run(steps, True)
+            self.motion.arrive(bk, (self.k + 1) * ds)
+            self.k += 1
+            self.pose = (bk.tip[0], bk.tip[1], bk.rot)
+            self.rows.append(recorders.force_row(O, bk, self.grain_ids, self.k * ds, self.t,
+                                                 self.bed["bulk_density_kg_m3"], wall))
+            bad = recorders.stable(O, self.grain_ids, ke_limit, -0.1)
+            if bad:
+                raise RuntimeError(f"unstable at {self.k * ds * 1e3:.0f} mm: {bad}; stopped")
+            self._marks(O, bk, self.k, every_snap, pdr_n)
+            if time.time() - last_print > 10 or self.k == n_total:
+                last_print = time.time()
+                frac = self.k / n_total
+                eta = (time.time() - t_wall) * (1 - frac) / max(frac - self._frac0(resume, n_total), 1e-9)
+                self.log(f"fill: {100 * frac:5.1f} % ({self.k * ds * 1e3:.0f}/{n_total * ds * 1e3:.0f} mm) "
+                         f"draft {self.rows[-1][2]:7.1f} N  fill {self.rows[-1][8]:.2f} kg  ETA {eta:.0f} s")
+            if self.k % every_ckpt == 0 or time.time() - last_ckpt_wall > run["checkpoint_wall_s"]:
+                self.checkpoint(O, self.wall_before + time.time() - t_wall)
+                if isinstance(self.motion, motion.FreeVertical):
+                    self._reattach(O, bk)
+                last_ckpt_wall = time.time()
+        wall = self.wall_before + time.time() - t_wall
+        records.write_csv(self.out / "force.csv", recorders.FORCE_COLUMNS, self.rows)
+        s, sn, st = bk.surface_stresses(O, 0.02, self.t)
+        d_end = int(round(run["distance_m"] * 1e3))
+        records.write_csv(self.out / f"stress_{d_end}mm.csv", ["s_mm", "normal_stress_Pa", "shear_stress_Pa"],
+                          np.column_stack([s * 1e3, sn, st]).tolist())
+        meta = json.loads((self.out / "meta.json").read_text())
+        meta.update(steps=O.iter, wall_s=wall, sim_time_s=O.time, snapshots=self.marks,
+                    summary=self.summary(), complete=True)
+        records.write_json(self.out / "meta.json", meta)
+        for p in list(self.out.glob("checkpoint*")):
+            p.unlink()
+        return meta
+
+    def _frac0(self, resume, n_total):
+        if not hasattr(self, "_f0"):
+            self._f0 = self.k / n_total if resume else 0.0
+        return self._f0
+
+    def _reattach(self, O, bk):
+        """After a load, point the free-vertical PyRunner at this process's integrator."""
+        import builtins
+        self.motion.bucket = bk
+        builtins._fill_free_vertical = self.motion._step
+
+    def _marks(self, O, bk, k, every_snap, pdr_n):
+        """Write snapshots at every mark and the PDR file pdr_n samples after it."""
+        ds = self.cfg["run"]["sample_m"]
+        d_mm = int(round(k * ds * 1e3))
+        if k % every_snap == 0:
+            records.write_csv(self.out / f"snap_{d_mm}mm.csv", recorders.SNAP_COLUMNS,
+                              recorders.snapshot_rows(O, self.grain_ids))
+            self.marks.append(d_mm)
+            if k > 0:
+                self.pdr_start[k] = {"pos": recorders.grain_arrays(O, self.grain_ids)[0].tolist(),
+                                     "tip": bk.tip.tolist()}
+        if k - pdr_n in self.pdr_start:
+            start = self.pdr_start.pop(k - pdr_n)
+            moved = float(np.linalg.norm(bk.tip - np.array(start["tip"])))
+            mark = int(round((k - pdr_n) * ds * 1e3))
+            records.write_csv(self.out / f"pdr_{mark}mm.csv", recorders.PDR_COLUMNS,
+                              recorders.pdr_rows(start["pos"], O, self.grain_ids, moved))
+
+    def summary(self):
+        """Return the mean draft force (N, rig scale) over the last quarter of the drag, and the final fill."""
+        d = np.array([r[0] for r in self.rows])
+        f = np.array([r[2] for r in self.rows])
+        dist = self.cfg["run"]["distance_m"] * 1e3
+        win = (d >= 0.75 * dist) & (d <= dist)
+        end = np.argmin(abs(d - dist))
+        return dict(mean_draft_N=float(f[win].mean()), window_mm=[0.75 * dist, dist],
+                    fill_mass_kg=float(self.rows[end][8]), particles=len(self.grain_ids))
+
+    def _meta(self, complete):
+        from yade import O
+        from .runtime import yade_version
+        cfg = copy.deepcopy(self.cfg)
+        return dict(kind="fill", parameters=cfg, seed=cfg["bed"]["seed"], yade_version=yade_version(),
+                    git_revision=records.git_revision(), particles=len(self.grain_ids), thickness_m=self.t,
+                    rig_width_m=RIG_WIDTH_M, force_scale=RIG_WIDTH_M / self.t, dt_s=O.dt, bed=self.bed,
+                    start_tip_m=list(self.start), steps=0, wall_s=0.0, complete=complete)

@@ -1,0 +1,115 @@
+"""Material files (TOML) -> validated parameters -> YADE materials and contact laws.
+
+Both families use YADE's CohFrictMat with no cohesion, so the only difference between
+them is the rolling law:
+  - no rolling: linear spring-slider (kn, ks, Coulomb mu), no contact moment, alphaKr = 0
+    (otherwise GlobalStiffnessTimeStepper still counts a rolling stiffness);
+  - rolling: the same plus YADE's elastic-plastic rolling spring (Type C of Ai et al. 2011):
+    k_r = alphaKr * ks * R1 * R2, |M| <= etaRoll * min(R1, R2) * |Fn|,
+    `momentRotationLaw` on every material and `always_use_moment_law` on the law, which
+    YADE's defaults leave off (see shared/reference/yade-rolling-resistance.md).
+The bucket and the box walls are "steel": a second CohFrictMat with the same stiffness and
+rolling parameters and the grain-steel friction of 14 deg (reference study), imposed on
+grain-steel pairs by a MatchMaker.
+
+Stiffness mapping: YADE sets kn = 2 E1 R1 E2 R2 / (E1 R1 + E2 R2) and ks = poisson * kn for
+equal materials, so E = kn_N_m / r_mean makes `kn_N_m` the stiffness between two grains of
+mean size (kn scales with the radius) and poisson = ks_kn.
+"""
+import math
+import tomllib
+from pathlib import Path
+
+from . import validate as v
+
+SCHEMA = {
+    "name": None, "description": None,
+    "contact": {"kn_N_m", "ks_kn", "friction", "steel_friction_deg", "damping"},
+    "rolling": {"enabled", "eta_roll", "alpha_kr"},
+    "particles": {"density_kg_m3", "d_mean_m", "d_spread", "distribution"},
+    "calibration": None,  # free-form record of targets, achieved values, provenance
+    "source_file": None,  # set by load()
+}
+
+
+def load(path):
+    """Return the validated material dict read from a TOML file."""
+    path = Path(path)
+    if not path.is_file():
+        raise v.InputError(f"--material: {str(path)!r} is not a file")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise v.InputError(f"--material: {path.name} is not valid TOML ({err})") from None
+    mat = check(data, path.name)
+    mat["source_file"] = str(path)
+    return mat
+
+
+def check(data, where="material"):
+    """Return `data` with every field checked for type and range (raises InputError)."""
+    v.known_keys(where, data, SCHEMA)
+    for section in ("contact", "rolling", "particles"):
+        if section not in data:
+            raise v.InputError(f"{where}: missing table [{section}]")
+        v.known_keys(section, data[section], SCHEMA[section])
+        missing = sorted(SCHEMA[section] - set(data[section]) - {"distribution"})
+        if missing:
+            raise v.InputError(f"{section}.{missing[0]}: missing")
+    c, r, p = data["contact"], data["rolling"], data["particles"]
+    v.number("contact.kn_N_m", c["kn_N_m"], lo=0, lo_open=True)
+    v.number("contact.ks_kn", c["ks_kn"], lo=0, hi=1)
+    v.number("contact.friction", c["friction"], lo=0, hi=10)
+    v.number("contact.steel_friction_deg", c["steel_friction_deg"], lo=0, hi=89)
+    v.number("contact.damping", c["damping"], lo=0, hi=0.9)
+    v.flag("rolling.enabled", r["enabled"])
+    v.number("rolling.alpha_kr", r["alpha_kr"], lo=0, hi=100)
+    if r["enabled"]:
+        # etaRoll = 0 gives no moment and < 0 an uncapped spring in YADE 2023.02a
+        v.number("rolling.eta_roll", r["eta_roll"], lo=0, hi=2, lo_open=True)
+        v.number("rolling.alpha_kr", r["alpha_kr"], lo=0, hi=100, lo_open=True)
+    else:
+        v.number("rolling.eta_roll", r["eta_roll"], lo=0, hi=2)
+    v.number("particles.density_kg_m3", p["density_kg_m3"], lo=0, lo_open=True, hi=20000)
+    v.number("particles.d_mean_m", p["d_mean_m"], lo=1e-4, hi=0.2)
+    v.number("particles.d_spread", p["d_spread"], lo=0, hi=0.5)
+    p.setdefault("distribution", "uniform")
+    v.choice("particles.distribution", p["distribution"], ("uniform",))
+    data.setdefault("name", where)
+    return data
+
+
+def thickness(mat):
+    """Return the out-of-plane thickness t (m) of the 2D layer: the mean particle diameter."""
+    return mat["particles"]["d_mean_m"]
+
+
+def add_to_scene(O, mat):
+    """Append the grain and steel materials to O.materials; return (grain_id, steel_id)."""
+    from yade.wrapper import CohFrictMat
+    c, r = mat["contact"], mat["rolling"]
+    young = c["kn_N_m"] / (0.5 * mat["particles"]["d_mean_m"])
+    common = dict(young=young, poisson=c["ks_kn"], density=mat["particles"]["density_kg_m3"],
+                  isCohesive=False, normalCohesion=0, shearCohesion=0,
+                  momentRotationLaw=bool(r["enabled"]),
+                  etaRoll=float(r["eta_roll"]) if r["enabled"] else 0.0,
+                  alphaKr=float(r["alpha_kr"]) if r["enabled"] else 0.0, alphaKtw=0.0, etaTwist=0.0)
+    grain = O.materials.append(CohFrictMat(frictionAngle=math.atan(c["friction"]), label="grain", **common))
+    steel = O.materials.append(CohFrictMat(frictionAngle=math.radians(c["steel_friction_deg"]),
+                                           label="steel", **common))
+    return grain, steel
+
+
+def interaction_loop(mat, grain_id, steel_id):
+    """Return the InteractionLoop for the material: ScGeom6D geometry, CohFrict physics and law."""
+    from yade.wrapper import (InteractionLoop, Ig2_Sphere_Sphere_ScGeom6D, Ig2_Box_Sphere_ScGeom6D,
+                              Ig2_Facet_Sphere_ScGeom6D, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
+                              Law2_ScGeom6D_CohFrictPhys_CohesionMoment, MatchMaker)
+    steel_angle = math.radians(mat["contact"]["steel_friction_deg"])
+    ip2 = Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(
+        frictAngle=MatchMaker(matches=((grain_id, steel_id, steel_angle), (steel_id, steel_id, steel_angle)),
+                              algo="min"))
+    law = Law2_ScGeom6D_CohFrictPhys_CohesionMoment(useIncrementalForm=True,
+                                                    always_use_moment_law=bool(mat["rolling"]["enabled"]))
+    return InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(), Ig2_Box_Sphere_ScGeom6D(), Ig2_Facet_Sphere_ScGeom6D()],
+                           [ip2], [law])

@@ -1,0 +1,178 @@
+"""Particles and beds: size distribution, disc bodies, rained and settled beds (cached on disk).
+
+Size distribution: diameters uniform in d_mean (1 +- d_spread) (YADE makeCloud's rRelFuzz),
+seeded. The corn of the reference study has grains of about 10 mm; its spread is not
+given, and +-20 % is the default of the material files.
+"""
+import hashlib
+import json
+import math
+import os
+from pathlib import Path
+
+from . import materials
+
+CACHE_DIR = Path(os.environ.get("CORN_DEM_CACHE", Path(__file__).resolve().parents[1] / ".cache" / "beds"))
+SETTLE = {"unbalanced_max": 0.01, "ke_ratio_max": 1e-4, "t_min_s": 0.3, "t_max_s": 10.0}
+"""Settled when unbalanced force ratio < unbalanced_max and kinetic energy / (N m g d) < ke_ratio_max."""
+
+
+def radius_range(mat):
+    """Return (r_min, r_mean, r_max) in m."""
+    p = mat["particles"]
+    r = 0.5 * p["d_mean_m"]
+    return r * (1 - p["d_spread"]), r, r * (1 + p["d_spread"])
+
+
+def disc_mass(mat, r):
+    """Return the mass (kg) of a disc of radius r and thickness t."""
+    return mat["particles"]["density_kg_m3"] * math.pi * r * r * materials.thickness(mat)
+
+
+def add_discs(O, mat, grain_id, centers_radii):
+    """Append spheres restricted to the x-y plane with disc mass and inertia; return their ids."""
+    from yade import utils
+    ids = []
+    for (x, y), r in centers_radii:
+        b = utils.sphere((x, y, 0.0), r, material=grain_id)
+        m = disc_mass(mat, r)
+        b.state.mass = m
+        b.state.inertia = (0.5 * m * r * r,) * 3
+        b.state.blockedDOFs = "zXY"
+        ids.append(O.bodies.append(b))
+    return ids
+
+
+def cloud(mat, xmin, xmax, ymin, n, seed, fraction=0.35):
+    """Return n loose (center, radius) pairs in a strip above ymin, seeded."""
+    from yade import pack
+    _, r, _ = radius_range(mat)
+    height = n * math.pi * r * r * (1 + mat["particles"]["d_spread"] ** 2 / 3) / (fraction * (xmax - xmin))
+    sp = pack.SpherePack()
+    got = sp.makeCloud((xmin, ymin, 0), (xmax, ymin + height, 0), rMean=r,
+                       rRelFuzz=mat["particles"]["d_spread"], num=n, seed=seed)
+    if got < n:
+        raise RuntimeError(f"makeCloud placed {got} of {n} particles")
+    return [((c[0], c[1]), rad) for c, rad in sp]
+
+
+def stable_dt(mat, safety=0.5):
+    """Return a fixed time step (s): safety * sqrt(m_min / k) with k = kn_max (1 + 2 ks/kn (1 + alphaKr)).
+
+    kn_max = kn r_max / r_mean is a large grain on a wall or facet (YADE: kn = E R there). On
+    settled beds this is 0.6-0.65 of GlobalStiffnessTimeStepper's step at safety 0.8.
+    """
+    r_min, r_mean, r_max = radius_range(mat)
+    c = mat["contact"]
+    kn_max = c["kn_N_m"] * r_max / r_mean
+    alpha = mat["rolling"]["alpha_kr"] if mat["rolling"]["enabled"] else 0.0
+    k = kn_max * (1 + 2 * c["ks_kn"] * (1 + alpha))
+    return safety * math.sqrt(disc_mass(mat, r_min) / k)
+
+
+def add_box_walls(O, steel_id, walls, t):
+    """Append fixed Box walls given as (x_center, y_center, half_x, half_y); return their ids."""
+    from yade import utils
+    return [O.bodies.append(utils.box((x, y, 0), (hx, hy, 2 * t), fixed=True, material=steel_id))
+            for x, y, hx, hy in walls]
+
+
+def bed_key(mat, length, depth, seed):
+    """Return the hash of everything that makes a bed: material, size, seed, criterion, code, YADE."""
+    from .runtime import yade_version
+    src = Path(__file__).read_bytes() + Path(materials.__file__).read_bytes()
+    spec = {k: mat[k] for k in ("contact", "rolling", "particles")}
+    spec.update(length=length, depth=depth, seed=seed, settle=SETTLE, yade=yade_version(),
+                code=hashlib.sha256(src).hexdigest())
+    return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def settle(O, n_grains, mat, log=print, check_s=0.02):
+    """Run until the SETTLE criterion holds; return (time_s, unbalanced, ke_ratio). Raises if not."""
+    from yade import utils
+    m = disc_mass(mat, radius_range(mat)[1])
+    scale = n_grains * m * 9.81 * mat["particles"]["d_mean_m"]
+    every = max(1, int(check_s / O.dt))
+    t0 = O.time
+    while True:
+        O.run(every, True)
+        unb, ke = utils.unbalancedForce(), utils.kineticEnergy() / scale
+        if not math.isfinite(ke):
+            raise RuntimeError("settling went unstable (non-finite kinetic energy)")
+        if O.time - t0 >= SETTLE["t_min_s"] and unb < SETTLE["unbalanced_max"] and ke < SETTLE["ke_ratio_max"]:
+            return O.time - t0, unb, ke
+        if O.time - t0 > SETTLE["t_max_s"]:
+            raise RuntimeError(f"bed did not settle in {SETTLE['t_max_s']} s (unbalanced {unb:.3g}, ke ratio {ke:.3g})")
+
+
+def grains(O):
+    """Return the list of sphere bodies."""
+    from yade.wrapper import Sphere
+    return [b for b in O.bodies if isinstance(b.shape, Sphere)]
+
+
+def surface_height(O, x_lo, x_hi):
+    """Return the mean height (m) of the topmost grain tops in 1-diameter columns between x_lo and x_hi."""
+    cols = {}
+    for b in grains(O):
+        x, y = b.state.pos[0], b.state.pos[1]
+        if x_lo <= x <= x_hi:
+            k = int((x - x_lo) / (2 * b.shape.radius))
+            cols[k] = max(cols.get(k, -1e9), y + b.shape.radius)
+    return sum(cols.values()) / len(cols)
+
+
+def bulk_density(O, mat, x_lo, x_hi, y_lo, y_hi):
+    """Return mass per area / t (kg/m3) of grains whose centres lie in the window."""
+    mass = sum(b.state.mass for b in grains(O)
+               if x_lo <= b.state.pos[0] <= x_hi and y_lo <= b.state.pos[1] <= y_hi)
+    return mass / ((x_hi - x_lo) * (y_hi - y_lo) * materials.thickness(mat))
+
+
+def make_bed(O, mat, length, depth, seed, log=print, cache=True):
+    """Build (or load from cache) a bed rained into a box of `length` x (2 depth) and settled.
+
+    The number of grains fills `depth` at a packing fraction of 0.82. Returns a dict with
+    grain and steel material ids, wall ids, surface height, bulk density and the cache key.
+    """
+    key = bed_key(mat, length, depth, seed)
+    path = CACHE_DIR / f"bed-{key}.yade.gz"
+    info_path = path.with_suffix(".json")
+    if cache and path.exists() and info_path.exists():
+        O.load(str(path))
+        info = json.loads(info_path.read_text())
+        log(f"bed: loaded {info['grains']} grains from cache {path.name}")
+        return info
+    from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Box_Aabb,
+                              Bo1_Facet_Aabb, NewtonIntegrator)
+    O.reset()
+    grain_id, steel_id = materials.add_to_scene(O, mat)
+    t = materials.thickness(mat)
+    _, r, r_max = radius_range(mat)
+    wall = 2 * r
+    walls = add_box_walls(O, steel_id, [(0.5 * length, -wall, 0.5 * length + 2 * wall, wall),
+                                        (-wall, 1.5 * depth, wall, 1.5 * depth + wall),
+                                        (length + wall, 1.5 * depth, wall, 1.5 * depth + wall)], t)
+    n = int(0.82 * length * depth / (math.pi * r * r * (1 + mat["particles"]["d_spread"] ** 2 / 3)))
+    add_discs(O, mat, grain_id, cloud(mat, r_max, length - r_max, r_max, n, seed))
+    O.engines = [ForceResetter(),
+                 InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()]),
+                 materials.interaction_loop(mat, grain_id, steel_id),
+                 NewtonIntegrator(gravity=(0, -9.81, 0), damping=mat["contact"]["damping"])]
+    O.dt = stable_dt(mat)
+    t_settle, unb, ke = settle(O, n, mat, log)
+    surf = surface_height(O, 2 * wall, length - 2 * wall)
+    rho = bulk_density(O, mat, 0.1 * length, 0.9 * length, 3 * r, surf - 3 * r)
+    info = dict(key=key, grains=n, length_m=length, depth_m=depth, seed=seed, grain_mat=grain_id,
+                steel_mat=steel_id, walls=walls, surface_m=surf, bulk_density_kg_m3=rho,
+                settle_time_s=t_settle, settle_unbalanced=unb, settle_ke_ratio=ke, settle_criterion=SETTLE)
+    log(f"bed: {n} grains settled in {t_settle:.2f} s simulated (unbalanced {unb:.3g}, "
+        f"ke ratio {ke:.2g}); surface {surf * 1e3:.1f} mm, bulk density {rho:.0f} kg/m3")
+    if cache:
+        CACHE_DIR.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(".tmp-" + path.name)
+        O.save(str(tmp))
+        os.replace(tmp, path)
+        from .records import write_json
+        write_json(info_path, info)
+    return info

@@ -1,0 +1,62 @@
+"""What a fill run records: the force row, particle snapshots and the particle displacement ratio."""
+import numpy as np
+
+from . import RIG_WIDTH_M, bucket as bucket_mod, packing
+
+FORCE_COLUMNS = ["disp_mm", "time_s", "draft_N", "vertical_N", "draft_N_per_m", "bucket_x_mm", "bucket_y_mm",
+                 "bucket_rot_deg", "fill_mass_kg", "fill_volume_m3", "kinetic_J", "dt_s", "steps", "wall_s"]
+"""Forces, fill mass, fill volume and kinetic energy at rig scale (200 mm width); draft_N_per_m per
+metre of width. Fill volume is the fill mass over the bed's bulk density."""
+
+
+def grain_arrays(O, ids):
+    """Return positions (n, 2), velocities (n, 2), radii (n,) and masses (n,) of bodies `ids`."""
+    bodies = [O.bodies[i] for i in ids]
+    pos = np.array([(b.state.pos[0], b.state.pos[1]) for b in bodies])
+    vel = np.array([(b.state.vel[0], b.state.vel[1]) for b in bodies])
+    rad = np.array([b.shape.radius for b in bodies])
+    mass = np.array([b.state.mass for b in bodies])
+    return pos, vel, rad, mass
+
+
+def force_row(O, bucket, ids, d, t, bulk_density, wall_s):
+    """Return one row of FORCE_COLUMNS for the current state."""
+    from yade import utils
+    scale = RIG_WIDTH_M / t
+    fx, fy = bucket.force(O)
+    pos, _, _, mass = grain_arrays(O, ids)
+    fill = float(mass[bucket_mod.inside(bucket.polygon(), pos)].sum()) * scale
+    return [d * 1e3, O.time, -fx * scale, fy * scale, -fx / t, bucket.tip[0] * 1e3, bucket.tip[1] * 1e3,
+            np.degrees(bucket.rot), fill, fill / bulk_density, utils.kineticEnergy() * scale, O.dt, O.iter,
+            wall_s]
+
+
+SNAP_COLUMNS = ["x_mm", "y_mm", "r_mm", "vx_m_s", "vy_m_s"]
+PDR_COLUMNS = ["x_mm", "y_mm", "r_mm", "pdr"]
+
+
+def snapshot_rows(O, ids):
+    """Return SNAP_COLUMNS rows of every grain."""
+    pos, vel, rad, _ = grain_arrays(O, ids)
+    return np.column_stack([pos * 1e3, rad * 1e3, vel]).tolist()
+
+
+def pdr_rows(start_pos, O, ids, bucket_disp_m):
+    """Return PDR_COLUMNS rows: |grain displacement| / |bucket displacement| since `start_pos`."""
+    pos, _, rad, _ = grain_arrays(O, ids)
+    ratio = np.linalg.norm(pos - np.asarray(start_pos), axis=1) / bucket_disp_m
+    return np.column_stack([pos * 1e3, rad * 1e3, ratio]).tolist()
+
+
+def stable(O, ids, ke_limit_J, y_floor):
+    """Return None if the state is sane, else a one-line reason (non-finite or runaway energy, lost grains)."""
+    from yade import utils
+    ke = utils.kineticEnergy()
+    if not np.isfinite(ke):
+        return "kinetic energy is not finite"
+    if ke > ke_limit_J:
+        return f"kinetic energy {ke:.3g} J exceeds {ke_limit_J:.3g} J"
+    ys = [O.bodies[i].state.pos[1] for i in ids[::50]]
+    if min(ys) < y_floor:
+        return f"grains fell through the bed floor (y = {min(ys):.3f} m)"
+    return None

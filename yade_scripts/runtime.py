@@ -1,0 +1,126 @@
+"""Running YADE safely: import it from plain Python, close the launcher's servers, bound output."""
+import atexit
+import gc
+import os
+import re
+import sys
+import threading
+
+YADE_PY = "/usr/lib/x86_64-linux-gnu/yade-double/py"
+
+
+def import_yade():
+    """Return the `yade` module, adding Debian's YADE folder to sys.path when needed."""
+    if YADE_PY not in sys.path and "yade" not in sys.modules:
+        sys.path.insert(0, YADE_PY)
+    import yade  # noqa: F401  (plain Python: no launcher, so no servers are started)
+    return yade
+
+
+def yade_version():
+    """Return the YADE version string."""
+    from yade.config import version
+    return version
+
+
+def listening_sockets(pid="self"):
+    """Return the (proto, local address) of TCP sockets in LISTEN state owned by process `pid`."""
+    inodes = set()
+    fd_dir = f"/proc/{pid}/fd"
+    for fd in os.listdir(fd_dir):
+        try:
+            target = os.readlink(os.path.join(fd_dir, fd))
+        except OSError:
+            continue
+        if target.startswith("socket:["):
+            inodes.add(target[8:-1])
+    found = []
+    for proto in ("tcp", "tcp6"):
+        try:
+            with open(f"/proc/{pid}/net/{proto}") as f:
+                next(f)
+                for line in f:
+                    parts = line.split()
+                    if parts[3] == "0A" and parts[9] in inodes:  # 0A = LISTEN
+                        found.append((proto, parts[1]))
+        except FileNotFoundError:
+            pass
+    return found
+
+
+def close_servers():
+    """Shut down the console and XMLRPC servers that the `yade` launcher started; return how many.
+
+    The launcher keeps no handle to them, so they are found among live objects. Raises
+    RuntimeError if a listening socket is still owned by the process afterwards.
+    """
+    import socketserver
+    closed = 0
+    for obj in gc.get_objects():
+        if isinstance(obj, socketserver.BaseServer):
+            try:
+                obj.shutdown()
+            except Exception:
+                pass
+            obj.server_close()
+            closed += 1
+    left = listening_sockets()
+    if left:
+        raise RuntimeError(f"listening sockets still open after closing YADE's servers: {left}")
+    return closed
+
+
+class _BoundedStderr:
+    """Filter for file descriptor 2: repeated lines (digits ignored) pass at most `repeats`
+    times, and at most `max_bytes` pass in all; a summary of what was dropped ends the run."""
+
+    def __init__(self, repeats, max_bytes):
+        self.repeats, self.max_bytes = repeats, max_bytes
+        self.counts, self.dropped, self.passed = {}, 0, 0
+        self.real = os.dup(2)
+        read_end, write_end = os.pipe()
+        os.dup2(write_end, 2)
+        os.close(write_end)
+        self.reader = os.fdopen(read_end, "rb", buffering=0)
+        self.thread = threading.Thread(target=self._pump, daemon=True)
+        self.thread.start()
+        atexit.register(self.close)
+
+    def _pump(self):
+        for line in iter(self.reader.readline, b""):
+            key = re.sub(rb"[0-9.e+-]+", b"#", line)[:200]
+            n = self.counts[key] = self.counts.get(key, 0) + 1
+            if n <= self.repeats and self.passed + len(line) <= self.max_bytes:
+                os.write(self.real, line)
+                self.passed += len(line)
+            else:
+                if n == self.repeats + 1:
+                    os.write(self.real, b"(further repeats of the line above are suppressed)\n")
+                self.dropped += 1
+
+    def close(self):
+        sys.stderr.flush()
+        os.dup2(self.real, 2)  # closes the pipe's write end: the pump sees EOF
+        self.thread.join(timeout=2)
+        if self.dropped:
+            os.write(self.real, f"({self.dropped} repeated stderr lines suppressed)\n".encode())
+
+
+_bounded = None
+
+
+def bound_output(repeats=5, max_bytes=2_000_000):
+    """Rate-limit everything written to stderr (YADE's C++ warnings included); idempotent."""
+    global _bounded
+    if _bounded is None:
+        _bounded = _BoundedStderr(repeats, max_bytes)
+    return _bounded
+
+
+def start_run():
+    """First call of every entry point: close any launcher servers, bound stderr, import YADE."""
+    yade = import_yade()
+    if "yade.remote" in sys.modules or listening_sockets():
+        close_servers()
+    bound_output()
+    return yade
