@@ -72,6 +72,11 @@ def check_config(cfg):
     v.number("motion.engage_m", mo["engage_m"], lo=0, hi=0.5 * bed["depth_m"])
     v.number("motion.dig_angle_deg", mo["dig_angle_deg"], lo=-30, hi=45)
     v.number("motion.max_depth_m", mo["max_depth_m"], lo=0, hi=0.7 * bed["depth_m"])
+    tip, lip, heel, top = bucket_mod.profile(cfg["bucket"])
+    clearance = math.degrees(math.atan2(heel[1] - tip[1], tip[0] - heel[0]))
+    if mo["mode"] == "path" and not mo.get("path_file"):
+        # the heel must stay above the cut the tooth leaves, or the floor ploughs virgin material
+        v.number("motion.dig_angle_deg", mo["dig_angle_deg"], lo=-30, hi=clearance, hi_open=True)
     v.number("motion.effective_weight_N", mo["effective_weight_N"], lo=0)
     v.number("motion.bucket_mass_kg", mo["bucket_mass_kg"], lo=0, lo_open=True)
     room = bed["length_m"] - mo["start_x_m"] - 10 * d
@@ -200,7 +205,7 @@ class FillRun:
         bk = self._bucket(O)
         if isinstance(self.motion, motion.FreeVertical):
             self.motion.attach(O, bk) if not resume else self._reattach(O, bk)
-        last_ckpt_wall, last_print = time.time(), 0.0
+        last_ckpt_wall, last_print, t_loop, k0 = time.time(), 0.0, time.time(), self.k
         if not resume:
             self._marks(O, bk, 0, every_snap, pdr_n)
         while self.k < n_total:
@@ -219,7 +224,7 @@ class FillRun:
             if time.time() - last_print > 10 or self.k == n_total:
                 last_print = time.time()
                 frac = self.k / n_total
-                eta = (time.time() - t_wall) * (1 - frac) / max(frac - self._frac0(resume, n_total), 1e-9)
+                eta = (time.time() - t_loop) * (n_total - self.k) / max(self.k - k0, 1)
                 self.log(f"fill: {100 * frac:5.1f} % ({self.k * ds * 1e3:.0f}/{n_total * ds * 1e3:.0f} mm) "
                          f"draft {self.rows[-1][2]:7.1f} N  fill {self.rows[-1][8]:.2f} kg  ETA {eta:.0f} s")
             if self.k % every_ckpt == 0 or time.time() - last_ckpt_wall > run["checkpoint_wall_s"]:
@@ -240,11 +245,6 @@ class FillRun:
         for p in list(self.out.glob("checkpoint*")):
             p.unlink()
         return meta
-
-    def _frac0(self, resume, n_total):
-        if not hasattr(self, "_f0"):
-            self._f0 = self.k / n_total if resume else 0.0
-        return self._f0
 
     def _reattach(self, O, bk):
         """After a load, point the free-vertical PyRunner at this process's integrator."""

@@ -56,11 +56,11 @@ def cloud(mat, xmin, xmax, ymin, n, seed, fraction=0.35):
     return [((c[0], c[1]), rad) for c, rad in sp]
 
 
-def stable_dt(mat, safety=0.5):
+def stable_dt(mat, safety=0.6):
     """Return a fixed time step (s): safety * sqrt(m_min / k) with k = kn_max (1 + 2 ks/kn (1 + alphaKr)).
 
     kn_max = kn r_max / r_mean is a large grain on a wall or facet (YADE: kn = E R there). On
-    settled beds this is 0.6-0.65 of GlobalStiffnessTimeStepper's step at safety 0.8.
+    settled beds this is 0.7-0.8 of GlobalStiffnessTimeStepper's step at safety 0.8.
     """
     r_min, r_mean, r_max = radius_range(mat)
     c = mat["contact"]
@@ -130,7 +130,8 @@ def bulk_density(O, mat, x_lo, x_hi, y_lo, y_hi):
 
 
 def make_bed(O, mat, length, depth, seed, log=print, cache=True):
-    """Build (or load from cache) a bed rained into a box of `length` x (2 depth) and settled.
+    """Build (or load from the cache, unless cache=False) a bed rained into a box of `length`
+    x (3 depth) and settled.
 
     The number of grains fills `depth` at a packing fraction of 0.82. Returns a dict with
     grain and steel material ids, wall ids, surface height, bulk density and the cache key.
@@ -138,11 +139,24 @@ def make_bed(O, mat, length, depth, seed, log=print, cache=True):
     key = bed_key(mat, length, depth, seed)
     path = CACHE_DIR / f"bed-{key}.yade.gz"
     info_path = path.with_suffix(".json")
-    if cache and path.exists() and info_path.exists():
-        O.load(str(path))
-        info = json.loads(info_path.read_text())
-        log(f"bed: loaded {info['grains']} grains from cache {path.name}")
-        return info
+    if not (cache and path.exists() and info_path.exists()):
+        info = _settle_bed(O, mat, length, depth, seed, key, log)
+        CACHE_DIR.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(".tmp-" + path.name)
+        O.save(str(tmp))
+        os.replace(tmp, path)
+        from .records import write_json
+        write_json(info_path, info)
+    # a fresh bed is reloaded too: a saved and loaded scene does not continue bitwise like the
+    # one in memory, and every run must start from the same state
+    O.load(str(path))
+    info = json.loads(info_path.read_text())
+    log(f"bed: {info['grains']} grains from {path.name}")
+    return info
+
+
+def _settle_bed(O, mat, length, depth, seed, key, log):
+    """Rain and settle the bed; return its info dict."""
     from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Box_Aabb,
                               Bo1_Facet_Aabb, NewtonIntegrator)
     O.reset()
@@ -168,11 +182,4 @@ def make_bed(O, mat, length, depth, seed, log=print, cache=True):
                 settle_time_s=t_settle, settle_unbalanced=unb, settle_ke_ratio=ke, settle_criterion=SETTLE)
     log(f"bed: {n} grains settled in {t_settle:.2f} s simulated (unbalanced {unb:.3g}, "
         f"ke ratio {ke:.2g}); surface {surf * 1e3:.1f} mm, bulk density {rho:.0f} kg/m3")
-    if cache:
-        CACHE_DIR.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(".tmp-" + path.name)
-        O.save(str(tmp))
-        os.replace(tmp, path)
-        from .records import write_json
-        write_json(info_path, info)
     return info

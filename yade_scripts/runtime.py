@@ -10,7 +10,12 @@ YADE_PY = "/usr/lib/x86_64-linux-gnu/yade-double/py"
 
 
 def import_yade():
-    """Return the `yade` module, adding Debian's YADE folder to sys.path when needed."""
+    """Return the `yade` module, adding Debian's YADE folder to sys.path when needed.
+
+    Plain Python gets one OpenMP thread unless OMP_NUM_THREADS says otherwise: on the
+    2-core machines two threads run several times slower than one.
+    """
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
     if YADE_PY not in sys.path and "yade" not in sys.modules:
         sys.path.insert(0, YADE_PY)
     import yade  # noqa: F401  (plain Python: no launcher, so no servers are started)
