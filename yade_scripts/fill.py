@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import RIG_WIDTH_M, bucket as bucket_mod, materials, motion, packing, recorders, records
+from . import RIG_WIDTH_M, bucket as bucket_mod, engines, materials, motion, packing, recorders, records
 from . import validate as v
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -106,8 +106,6 @@ class FillRun:
     def build(self):
         """Make the bed (cached), place the bucket with the tooth engaged, install the engines."""
         from yade import O
-        from yade.wrapper import ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Box_Aabb, \
-            Bo1_Facet_Aabb, NewtonIntegrator
         bed, mo = self.cfg["bed"], self.cfg["motion"]
         self.bed = packing.make_bed(O, self.mat, bed["length_m"], bed["depth_m"], bed["seed"], log=self.log)
         x0 = mo["start_x_m"]
@@ -117,10 +115,7 @@ class FillRun:
         removed = self._clear_bucket(O, bk)
         self.log(f"bucket: tooth at x {x0 * 1e3:.0f} mm, {mo['engage_m'] * 1e3:.0f} mm below the surface "
                  f"({surf * 1e3:.1f} mm); {removed} overlapping grains removed")
-        O.engines = [ForceResetter(),
-                     InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()]),
-                     materials.interaction_loop(self.mat, self.bed["grain_mat"], self.bed["steel_mat"]),
-                     NewtonIntegrator(gravity=(0, -9.81, 0), damping=self.mat["contact"]["damping"], label="newton")]
+        O.engines = engines.standard(self.mat, self.bed["grain_mat"], self.bed["steel_mat"])
         O.dt = packing.stable_dt(self.mat)
         self.facets = bk.ids
         self.grain_ids = [b.id for b in packing.grains(O)]
@@ -197,7 +192,7 @@ class FillRun:
             self.motion.vy = getattr(self, "resumed_vy", 0.0)
         ds = run["sample_m"]
         n_total = int(round((run["distance_m"] + run["pdr_step_m"]) / ds))
-        steps = max(1, int(round(ds / (mo["speed_m_s"] * O.dt))))
+        steps = self.steps_per_sample = max(1, int(round(ds / (mo["speed_m_s"] * O.dt))))
         every_snap, every_ckpt = int(round(run["snapshot_every_m"] / ds)), int(round(run["checkpoint_every_m"] / ds))
         pdr_n = int(round(run["pdr_step_m"] / ds))
         ke_limit = 1e3 * len(self.grain_ids) * packing.disc_mass(self.mat, packing.radius_range(self.mat)[1]) * \

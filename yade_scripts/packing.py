@@ -80,7 +80,8 @@ def add_box_walls(O, steel_id, walls, t):
 def bed_key(mat, length, depth, seed):
     """Return the hash of everything that makes a bed: material, size, seed, criterion, code, YADE."""
     from .runtime import yade_version
-    src = Path(__file__).read_bytes() + Path(materials.__file__).read_bytes()
+    from . import engines
+    src = b"".join(Path(m.__file__).read_bytes() for m in (materials, engines)) + Path(__file__).read_bytes()
     spec = {k: mat[k] for k in ("contact", "rolling", "particles")}
     spec.update(length=length, depth=depth, seed=seed, settle=SETTLE, yade=yade_version(),
                 code=hashlib.sha256(src).hexdigest())
@@ -157,8 +158,7 @@ def make_bed(O, mat, length, depth, seed, log=print, cache=True):
 
 def _settle_bed(O, mat, length, depth, seed, key, log):
     """Rain and settle the bed; return its info dict."""
-    from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Box_Aabb,
-                              Bo1_Facet_Aabb, NewtonIntegrator)
+    from . import engines
     O.reset()
     grain_id, steel_id = materials.add_to_scene(O, mat)
     t = materials.thickness(mat)
@@ -169,10 +169,7 @@ def _settle_bed(O, mat, length, depth, seed, key, log):
                                         (length + wall, 1.5 * depth, wall, 1.5 * depth + wall)], t)
     n = int(0.82 * length * depth / (math.pi * r * r * (1 + mat["particles"]["d_spread"] ** 2 / 3)))
     add_discs(O, mat, grain_id, cloud(mat, r_max, length - r_max, r_max, n, seed))
-    O.engines = [ForceResetter(),
-                 InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()]),
-                 materials.interaction_loop(mat, grain_id, steel_id),
-                 NewtonIntegrator(gravity=(0, -9.81, 0), damping=mat["contact"]["damping"])]
+    O.engines = engines.standard(mat, grain_id, steel_id)
     O.dt = stable_dt(mat)
     t_settle, unb, ke = settle(O, n, mat, log)
     surf = surface_height(O, 2 * wall, length - 2 * wall)
