@@ -18,3 +18,11 @@ def standard(mat, grain_id, steel_id, gravity=(0, -9.81, 0)):
                                   label="collider"),
             materials.interaction_loop(mat, grain_id, steel_id),
             NewtonIntegrator(gravity=gravity, damping=mat["contact"]["damping"], label="newton")]
+
+
+def advance(O, n):
+    """Run n steps in the calling thread: O.run(n, True) costs about 40 ms per call here
+    (thread start and polling), which dominates short chunks; O.step() costs about 1 us."""
+    step = O.step
+    for _ in range(n):
+        step()

@@ -206,7 +206,7 @@ class FillRun:
         while self.k < n_total:
             wall = self.wall_before + time.time() - t_wall
             self.motion.step(bk, O, (self.k + 1) * ds, steps * O.dt)
-            O.run(steps, True)
+            engines.advance(O, steps)
             self.motion.arrive(bk, (self.k + 1) * ds)
             self.k += 1
             self.pose = (bk.tip[0], bk.tip[1], bk.rot)

@@ -10,7 +10,7 @@ import math
 import os
 from pathlib import Path
 
-from . import materials
+from . import engines, materials
 
 CACHE_DIR = Path(os.environ.get("CORN_DEM_CACHE", Path(__file__).resolve().parents[1] / ".cache" / "beds"))
 SETTLE = {"unbalanced_max": 0.01, "ke_ratio_max": 1e-4, "t_min_s": 0.3, "t_max_s": 10.0}
@@ -56,6 +56,14 @@ def cloud(mat, xmin, xmax, ymin, n, seed, fraction=0.35):
     return [((c[0], c[1]), rad) for c, rad in sp]
 
 
+def rain(O, mat, grain_id, x_lo, x_hi, y_lo, depth, seed):
+    """Add the grains that fill x_lo..x_hi to `depth` above y_lo at packing fraction 0.82, as a
+    loose seeded cloud above y_lo (they fall under gravity when run); return their ids."""
+    _, r, r_max = radius_range(mat)
+    n = int(0.82 * (x_hi - x_lo) * depth / (math.pi * r * r * (1 + mat["particles"]["d_spread"] ** 2 / 3)))
+    return add_discs(O, mat, grain_id, cloud(mat, x_lo + r_max, x_hi - r_max, y_lo + r_max, n, seed))
+
+
 def stable_dt(mat, safety=0.6):
     """Return a fixed time step (s): safety * sqrt(m_min / k) with k = kn_max (1 + 2 ks/kn (1 + alphaKr)).
 
@@ -80,7 +88,6 @@ def add_box_walls(O, steel_id, walls, t):
 def bed_key(mat, length, depth, seed):
     """Return the hash of everything that makes a bed: material, size, seed, criterion, code, YADE."""
     from .runtime import yade_version
-    from . import engines
     src = b"".join(Path(m.__file__).read_bytes() for m in (materials, engines)) + Path(__file__).read_bytes()
     spec = {k: mat[k] for k in ("contact", "rolling", "particles")}
     spec.update(length=length, depth=depth, seed=seed, settle=SETTLE, yade=yade_version(),
@@ -96,7 +103,7 @@ def settle(O, n_grains, mat, log=print, check_s=0.02):
     every = max(1, int(check_s / O.dt))
     t0 = O.time
     while True:
-        O.run(every, True)
+        engines.advance(O, every)
         unb, ke = utils.unbalancedForce(), utils.kineticEnergy() / scale
         if not math.isfinite(ke):
             raise RuntimeError("settling went unstable (non-finite kinetic energy)")
@@ -158,7 +165,6 @@ def make_bed(O, mat, length, depth, seed, log=print, cache=True):
 
 def _settle_bed(O, mat, length, depth, seed, key, log):
     """Rain and settle the bed; return its info dict."""
-    from . import engines
     O.reset()
     grain_id, steel_id = materials.add_to_scene(O, mat)
     t = materials.thickness(mat)
@@ -167,8 +173,7 @@ def _settle_bed(O, mat, length, depth, seed, key, log):
     walls = add_box_walls(O, steel_id, [(0.5 * length, -wall, 0.5 * length + 2 * wall, wall),
                                         (-wall, 1.5 * depth, wall, 1.5 * depth + wall),
                                         (length + wall, 1.5 * depth, wall, 1.5 * depth + wall)], t)
-    n = int(0.82 * length * depth / (math.pi * r * r * (1 + mat["particles"]["d_spread"] ** 2 / 3)))
-    add_discs(O, mat, grain_id, cloud(mat, r_max, length - r_max, r_max, n, seed))
+    n = len(rain(O, mat, grain_id, 0.0, length, 0.0, depth, seed))
     O.engines = engines.standard(mat, grain_id, steel_id)
     O.dt = stable_dt(mat)
     t_settle, unb, ke = settle(O, n, mat, log)

@@ -1,0 +1,62 @@
+"""Shared by the calibration scripts: options from the command line or a yade-batch table line.
+
+Under `yade-batch TABLE script.py` (YADE_BATCH set), every option is read with
+yade.utils.readParamsFromTable, GrainLearning-style: one table column per option, named
+like the long option with '-' as '_' (normal_stress, seed, out, material, and the optional
+material overrides kn_N_m, friction, eta_roll, density_kg_m3).
+"""
+import argparse
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+if ROOT not in sys.path:
+    sys.path.insert(0, ROOT)
+from yade_scripts import materials, validate  # noqa: E402
+
+OVERRIDES = {"kn_N_m": ("contact", "kn_N_m"), "friction": ("contact", "friction"),
+             "eta_roll": ("rolling", "eta_roll"), "density_kg_m3": ("particles", "density_kg_m3")}
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors and exit status 2."""
+
+    def error(self, message):
+        raise validate.InputError(message)
+
+
+def parser(description):
+    """Return a Parser with the options every calibration scene has."""
+    ap = Parser(description=description)
+    ap.add_argument("--material", required="YADE_BATCH" not in os.environ, help="material TOML")
+    ap.add_argument("--out", required="YADE_BATCH" not in os.environ, help="output folder")
+    ap.add_argument("--seed", type=int, default=1, help="packing seed")
+    ap.add_argument("--force", action="store_true", help="overwrite an existing output folder")
+    for k in OVERRIDES:
+        ap.add_argument("--" + k.replace("_", "-"), type=float, help=f"override the material's {k}")
+    return ap
+
+
+def parse(ap, argv=None):
+    """Return options from the command line, or from the yade-batch table line if YADE_BATCH is set."""
+    if os.environ.get("YADE_BATCH"):
+        from yade import utils
+        from yade.params import table  # noqa: F401
+        defaults = {a.dest: a.default for a in ap._actions if a.dest != "help"}
+        defaults = {k: ("" if v is None else v) for k, v in defaults.items()}
+        utils.readParamsFromTable(noTableOk=False, **defaults)
+        from yade.params import table as tab
+        args = argparse.Namespace(**{k: (getattr(tab, k) if getattr(tab, k) != "" else None) for k in defaults})
+        args.force = bool(args.force)
+        return args
+    return ap.parse_args(sys.argv[1:] if argv is None else argv)
+
+
+def material(args):
+    """Return the material of the options, with any overrides applied and re-checked."""
+    mat = materials.load(args.material)
+    for k, (section, key) in OVERRIDES.items():
+        val = getattr(args, k, None)
+        if val is not None:
+            mat[section][key] = float(val)
+    return materials.check(mat, mat["name"])

@@ -1,0 +1,115 @@
+"""Simulated direct shear test (2D split box, constant normal stress by a servo-controlled platen).
+
+  /usr/bin/python3 calibration/direct_shear.py --material FILE --normal-stress PA --out DIR [--seed N]
+  yade-batch TABLE calibration/direct_shear.py       (columns named like the options)
+
+Box: inner length 200 mm (20 mean diameters, 16.7 maximum diameters) and height 100 mm
+(8.3 maximum diameters), above ASTM D3080's 10 and 6 maximum particle sizes. Grains are
+rained in under gravity and settled (the same functions as the bucket's bed), consolidated
+by the platen at the normal stress, then gravity is switched off so that the normal stress
+on the shear plane is the platen's. The lower half moves at 20 mm/s (inertial number about
+1e-3 at 2 kPa) to 40 mm (20 % of the length). Shear and normal stress are forces over the
+nominal area L x t; their ratio, which sets the friction angle, does not depend on the area.
+Writes shear.csv and meta.json (peak, residual, dilatancy angle).
+"""
+import math
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+from yade_scripts import records, runtime, validate  # noqa: E402
+
+runtime.start_run()
+
+COLUMNS = ["shear_disp_mm", "shear_stress_Pa", "shear_stress_lower_Pa", "normal_stress_Pa", "vertical_disp_mm",
+           "time_s"]
+
+
+def options(argv=None):
+    ap = common.parser(__doc__.splitlines()[0])
+    ap.add_argument("--normal-stress", type=float, default=2000.0, help="normal stress in Pa (default 2000)")
+    ap.add_argument("--rate", type=float, default=20.0, help="shear rate in mm/s (default 20)")
+    ap.add_argument("--box-length", type=float, default=200.0, help="inner box length in mm (default 200)")
+    ap.add_argument("--box-height", type=float, default=100.0, help="sample height in mm (default 100)")
+    ap.add_argument("--max-shift", type=float, default=40.0, help="shear displacement in mm (default 40)")
+    args = common.parse(ap, argv)
+    validate.number("--normal-stress", args.normal_stress, lo=50, hi=1e6)
+    validate.number("--rate", args.rate, lo=0, lo_open=True, hi=500)
+    validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
+    mat = common.material(args)
+    d = mat["particles"]["d_mean_m"] * 1e3
+    validate.number("--box-length", args.box_length, lo=10 * d, hi=2000)
+    validate.number("--box-height", args.box_height, lo=6 * d, hi=1000)
+    validate.number("--max-shift", args.max_shift, lo=d, hi=0.5 * args.box_length)
+    return args, mat
+
+
+def analyse(rows, max_shift_mm):
+    """Return peak and residual stresses, their ratios and the dilatancy angle at the peak."""
+    import numpy as np
+    a = np.array(rows)
+    u, tau, sig, v = a[:, 0], a[:, 1], a[:, 3], a[:, 4]
+    k = 5  # 1 mm moving mean: single contacts make the sampled stress spiky
+    ratio = np.convolve(tau, np.ones(k) / k, "same") / np.maximum(np.convolve(sig, np.ones(k) / k, "same"), 1e-9)
+    i = int(np.argmax(ratio[k:-k])) + k
+    win = (u >= u[i] - 2.5) & (u <= u[i] + 2.5)
+    psi = math.degrees(math.atan(np.polyfit(u[win], v[win], 1)[0]))
+    res = u >= 0.75 * max_shift_mm
+    return dict(peak_shear_stress_Pa=float(np.mean(tau[i - 2:i + 3])), peak_normal_stress_Pa=float(np.mean(sig[i - 2:i + 3])),
+                peak_ratio=float(ratio[i]), peak_disp_mm=float(u[i]),
+                residual_shear_stress_Pa=float(tau[res].mean()), residual_normal_stress_Pa=float(sig[res].mean()),
+                residual_ratio=float(tau[res].sum() / sig[res].sum()),
+                dilatancy_deg=psi, dilation_total_mm=float(v[-1]))
+
+
+def main(argv=None):
+    args, mat = options(argv)
+    out = records.prepare_out_dir(args.out, force=args.force)
+    from yade import O
+    from yade_scripts import apparatus, engines, packing
+    t_wall = time.time()
+    L, H, shift = args.box_length / 1e3, args.box_height / 1e3, args.max_shift / 1e3
+    box = apparatus.ShearBox(O, mat, L, H / 2, shift, args.seed, log=lambda *a: None)
+    target = args.normal_stress * L * box.t
+    v_max = 0.05
+    apparatus.consolidate(O, box.platen, target, box.k_min, v_max)
+    bulk = packing.bulk_density(O, mat, 0, L, 0, box.platen.bottom(O))
+    O.engines[-1].gravity = (0, 0, 0)
+    apparatus.consolidate(O, box.platen, target, box.k_min, v_max)
+    y0, rate = box.platen.bottom(O), args.rate / 1e3
+    box.move_lower(O, rate)
+    every, ds = 10, 2e-4
+    chunks = max(1, int(round(ds / (rate * O.dt * every))))
+    rows, n = [], int(round(shift / ds))
+    servo_err = []
+    for k in range(1, n + 1):
+        for _ in range(chunks):
+            servo_err.append(box.platen.servo(O, target, box.k_min, every, v_max))
+            engines.advance(O, every)
+        up, low = box.shear_force(O)
+        area = L * box.t
+        rows.append([k * rate * chunks * every * O.dt * 1e3, up / area, low / area, box.platen.force(O) / area,
+                     (box.platen.bottom(O) - y0) * 1e3, O.time])
+        if not math.isfinite(rows[-1][1]):
+            raise RuntimeError(f"unstable at {rows[-1][0]:.1f} mm: non-finite shear force; stopped")
+    records.write_csv(out / "shear.csv", COLUMNS, rows)
+    import numpy as np
+    err = np.abs(servo_err[len(servo_err) // 10:])
+    meta = dict(kind="direct_shear", material=mat, seed=args.seed, normal_stress_Pa=args.normal_stress,
+                rate_mm_s=args.rate, box_length_mm=args.box_length, box_height_mm=args.box_height,
+                max_shift_mm=args.max_shift, grains=len(box.grains), bulk_density_kg_m3=bulk,
+                servo_error_median=float(np.median(err)), servo_error_p95=float(np.percentile(err, 95)),
+                dt_s=O.dt, steps=O.iter, yade_version=runtime.yade_version(), git_revision=records.git_revision(),
+                **analyse(rows, args.max_shift), wall_s=time.time() - t_wall, complete=True)
+    records.write_json(out / "meta.json", meta)
+    print(f"direct shear {args.normal_stress:.0f} Pa: peak {meta['peak_shear_stress_Pa']:.0f} Pa "
+          f"(phi {math.degrees(math.atan(meta['peak_ratio'])):.1f} deg), residual "
+          f"{math.degrees(math.atan(meta['residual_ratio'])):.1f} deg, psi {meta['dilatancy_deg']:.1f} deg, "
+          f"{len(box.grains)} grains, {meta['wall_s']:.0f} s")
+    return 0
+
+
+if __name__ in ("__main__", "builtins"):
+    validate.cli_main(main)

@@ -1,0 +1,147 @@
+"""Laboratory apparatus in the 2D layer: a split direct shear box and an oedometer cell.
+
+Both are made of steel Box walls (materials.add_to_scene), filled by raining grains
+(packing.rain, packing.settle) and loaded through a top platen. Stresses are force /
+(length x t). A platen is either servo-controlled to a normal force (direct shear) or
+moved at a set speed (oedometer).
+"""
+import math
+
+import numpy as np
+
+from . import engines, materials, packing
+
+
+class Platen:
+    """A horizontal Box moved vertically; `servo` drives it to a target force."""
+
+    def __init__(self, O, steel_id, x_lo, x_hi, y_bottom, t, thickness):
+        from yade import utils
+        self.half = thickness / 2
+        self.id = O.bodies.append(utils.box((0.5 * (x_lo + x_hi), y_bottom + self.half, 0),
+                                            (0.5 * (x_hi - x_lo), self.half, 2 * t), fixed=True, material=steel_id))
+
+    def bottom(self, O):
+        """Return the height (m) of the platen's lower face."""
+        return O.bodies[self.id].state.pos[1] - self.half
+
+    def force(self, O):
+        """Return the upward force (N) that the grains exert on the platen."""
+        return O.forces.f(self.id)[1]
+
+    def stiffness(self, O):
+        """Return the sum of normal contact stiffnesses (N/m) on the platen."""
+        return sum(i.phys.kn for i in O.interactions.withBody(self.id) if i.isReal)
+
+    def move(self, O, vy):
+        """Give the platen a vertical velocity (m/s)."""
+        O.bodies[self.id].state.vel = (0, vy, 0)
+
+    def servo(self, O, target_N, k_min, every, v_max):
+        """Set the velocity that closes half the force error in `every` steps; return the error ratio."""
+        f = self.force(O)
+        k = max(self.stiffness(O), k_min)
+        vy = float(np.clip(-0.5 * (target_N - f) / k / (every * O.dt), -v_max, v_max))
+        self.move(O, vy)
+        return (f - target_N) / target_N
+
+
+def walls_force_x(O, ids):
+    """Return the total x force (N) on bodies `ids`."""
+    return sum(O.forces.f(i)[0] for i in ids)
+
+
+def new_scene(O, mat):
+    """Reset O and add the materials and standard engines; return (grain_id, steel_id)."""
+    O.reset()
+    grain, steel = materials.add_to_scene(O, mat)
+    O.engines = engines.standard(mat, grain, steel)
+    O.dt = packing.stable_dt(mat)
+    return grain, steel
+
+
+def consolidate(O, platen, target_N, k_min, v_max, tol=0.02, hold_s=0.05, t_max_s=5.0, every=10):
+    """Servo the platen to target_N until the force stays within tol for hold_s; return time (s)."""
+    t0, t_ok = O.time, None
+    while O.time - t0 < t_max_s:
+        err = platen.servo(O, target_N, k_min, every, v_max)
+        engines.advance(O, every)
+        if abs(err) < tol:
+            t_ok = O.time if t_ok is None else t_ok
+            if O.time - t_ok >= hold_s:
+                return O.time - t0
+        else:
+            t_ok = None
+    raise RuntimeError(f"platen did not reach {target_N:.3g} N within {tol:.0%} in {t_max_s} s")
+
+
+class ShearBox:
+    """Split box of inner length L and height 2 h: the lower half moves in +x, the upper half
+    is held; flanges at the shear plane keep grains in as the halves slide apart."""
+
+    def __init__(self, O, mat, length, half_height, max_shift, seed, log=print):
+        self.mat, self.L, self.h = mat, length, half_height
+        self.t = t = materials.thickness(mat)
+        grain, steel = new_scene(O, mat)
+        w, thin = mat["particles"]["d_mean_m"], 0.2 * mat["particles"]["d_mean_m"]
+        h, top = half_height, 8 * half_height
+        lower = [(0.5 * length, -0.5 * w, 0.5 * length + w, 0.5 * w),        # floor
+                 (-0.5 * w, 0.5 * h, 0.5 * w, 0.5 * h),                        # left wall
+                 (length + 0.5 * w, 0.5 * h, 0.5 * w, 0.5 * h),                # right wall
+                 (-0.5 * (max_shift + w), h - 0.5 * thin, 0.5 * (max_shift + w), 0.5 * thin)]  # left flange
+        upper = [(-0.5 * w, 0.5 * (h + top), 0.5 * w, 0.5 * (top - h)),
+                 (length + 0.5 * w, 0.5 * (h + top), 0.5 * w, 0.5 * (top - h)),
+                 (length + 0.5 * (max_shift + w), h + 0.5 * thin, 0.5 * (max_shift + w), 0.5 * thin)]
+        self.lower = packing.add_box_walls(O, steel, lower, t)
+        self.upper = packing.add_box_walls(O, steel, upper, t)
+        self.grains = packing.rain(O, mat, grain, 0.0, length, 0.0, 2 * h, seed)
+        packing.settle(O, len(self.grains), mat, log)
+        y_top = max(O.bodies[i].state.pos[1] + O.bodies[i].shape.radius for i in self.grains)
+        gap = 0.05 * w
+        self.platen = Platen(O, steel, gap, length - gap, y_top, t, w)
+        self.k_min = 0.25 * mat["contact"]["kn_N_m"] * length / w
+
+    def shear_force(self, O):
+        """Return (force on the held upper half incl. platen, minus force on the lower half), N."""
+        return (walls_force_x(O, self.upper + [self.platen.id]), -walls_force_x(O, self.lower))
+
+    def move_lower(self, O, vx):
+        """Give the lower half a horizontal velocity (m/s)."""
+        for i in self.lower:
+            O.bodies[i].state.vel = (vx, 0, 0)
+
+
+class Oedometer:
+    """Rigid cell of inner length L, filled to height H, compressed by a top platen at a set speed."""
+
+    def __init__(self, O, mat, length, height, seed, log=print):
+        self.mat, self.L = mat, length
+        self.t = t = materials.thickness(mat)
+        grain, steel = new_scene(O, mat)
+        w = mat["particles"]["d_mean_m"]
+        top = 6 * height
+        self.bottom = packing.add_box_walls(O, steel, [(0.5 * length, -0.5 * w, 0.5 * length + w, 0.5 * w)], t)
+        self.sides = packing.add_box_walls(O, steel, [(-0.5 * w, 0.5 * top, 0.5 * w, 0.5 * top),
+                                                      (length + 0.5 * w, 0.5 * top, 0.5 * w, 0.5 * top)], t)
+        self.grains = packing.rain(O, mat, grain, 0.0, length, 0.0, height, seed)
+        packing.settle(O, len(self.grains), mat, log)
+        y_top = max(O.bodies[i].state.pos[1] + O.bodies[i].shape.radius for i in self.grains)
+        gap = 0.05 * w
+        self.platen = Platen(O, steel, gap, length - gap, y_top, t, w)
+        self.k_min = 0.25 * mat["contact"]["kn_N_m"] * length / w
+
+    def stresses(self, O):
+        """Return (top, bottom, lateral) stresses in Pa: platen, floor, mean of the side walls."""
+        top = self.platen.force(O) / (self.L * self.t)
+        bottom = -O.forces.f(self.bottom[0])[1] / (self.L * self.t)
+        height = self.platen.bottom(O)
+        lateral = 0.5 * (O.forces.f(self.sides[0])[0] * -1 + O.forces.f(self.sides[1])[0]) / (height * self.t)
+        return top, bottom, lateral
+
+
+def mohr_coulomb(normal, shear):
+    """Return (phi_deg, cohesion_Pa, phi_through_origin_deg) of a least-squares line tau = c + s tan(phi)."""
+    normal, shear = np.asarray(normal, float), np.asarray(shear, float)
+    slope, c = np.polyfit(normal, shear, 1) if len(normal) > 1 else (shear[0] / normal[0], 0.0)
+    slope0 = float(normal @ shear / (normal @ normal))
+    return math.degrees(math.atan(slope)), float(c), math.degrees(math.atan(slope0))
