@@ -3,7 +3,7 @@
 Under `yade-batch TABLE script.py` (YADE_BATCH set), every option is read with
 yade.utils.readParamsFromTable, GrainLearning-style: one table column per option, named
 like the long option with '-' as '_' (normal_stress, seed, out, material, and the optional
-material overrides kn_N_m, friction, eta_roll, density_kg_m3).
+material overrides kn, friction, eta_roll, density).
 """
 import argparse
 import os
@@ -14,8 +14,9 @@ if ROOT not in sys.path:
     sys.path.insert(0, ROOT)
 from yade_scripts import materials, validate  # noqa: E402
 
-OVERRIDES = {"kn_N_m": ("contact", "kn_N_m"), "friction": ("contact", "friction"),
-             "eta_roll": ("rolling", "eta_roll"), "density_kg_m3": ("particles", "density_kg_m3")}
+OVERRIDES = {"kn": ("contact", "kn_N_m"), "friction": ("contact", "friction"),
+             "eta_roll": ("rolling", "eta_roll"), "density": ("particles", "density_kg_m3")}
+"""Option (and table column) -> material field: --kn N/m, --friction, --eta-roll, --density kg/m3."""
 
 
 class Parser(argparse.ArgumentParser):
@@ -33,7 +34,7 @@ def parser(description):
     ap.add_argument("--seed", type=int, default=1, help="packing seed")
     ap.add_argument("--force", action="store_true", help="overwrite an existing output folder")
     for k in OVERRIDES:
-        ap.add_argument("--" + k.replace("_", "-"), type=float, help=f"override the material's {k}")
+        ap.add_argument("--" + k.replace("_", "-"), type=float, help=f"override the material's {'.'.join(OVERRIDES[k])}")
     return ap
 
 

@@ -46,12 +46,7 @@ def main(argv=None):
         saved = records.json.loads((out / "meta.json").read_text())["parameters"]
         if saved != records.json.loads(records.json.dumps(cfg, default=str)):
             raise InputError(f"--resume: options differ from the run in {str(out)!r}")
-    run = fill.FillRun(cfg, out)
-    try:
-        meta = run.run(resume=args.resume)
-    except RuntimeError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 3
+    meta = fill.FillRun(cfg, out).run(resume=args.resume)
     if not args.no_figures:
         from postproc.fill_plots import write_figures
         write_figures(out)

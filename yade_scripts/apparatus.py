@@ -111,24 +111,34 @@ class ShearBox:
             O.bodies[i].state.vel = (vx, 0, 0)
 
 
+DEPOSIT_KN_N_M = 1.0e5
+"""Stiffness at which the oedometer sample is deposited, whatever the trial kn: a deposit's
+fabric changes chaotically with kn, and the modulus of one small cell scatters by about
++-12 % from fabric alone (measured: kn 8.0e4 / 8.5e4 N/m gave M 2.78 / 3.49 MPa). With the
+fabric fixed, M is proportional to kn and a root finder converges."""
+
+
 class Oedometer:
-    """Rigid cell of inner length L, filled to height H, compressed by a top platen at a set speed."""
+    """Rigid cell of inner length L, filled to height H, compressed by a top platen at a set speed.
+    The sample is deposited with kn = DEPOSIT_KN_N_M, then switched to the material's kn."""
 
     def __init__(self, O, mat, length, height, seed, log=print):
         self.mat, self.L = mat, length
         self.t = t = materials.thickness(mat)
-        grain, steel = new_scene(O, mat)
+        deposit = dict(mat, contact=dict(mat["contact"], kn_N_m=DEPOSIT_KN_N_M))
+        grain, steel = new_scene(O, deposit)
         w = mat["particles"]["d_mean_m"]
         top = 6 * height
         self.bottom = packing.add_box_walls(O, steel, [(0.5 * length, -0.5 * w, 0.5 * length + w, 0.5 * w)], t)
         self.sides = packing.add_box_walls(O, steel, [(-0.5 * w, 0.5 * top, 0.5 * w, 0.5 * top),
                                                       (length + 0.5 * w, 0.5 * top, 0.5 * w, 0.5 * top)], t)
         self.grains = packing.rain(O, mat, grain, 0.0, length, 0.0, height, seed)
-        packing.settle(O, len(self.grains), mat, log)
+        packing.settle(O, len(self.grains), deposit, log)
+        materials.scale_stiffness(O, mat["contact"]["kn_N_m"] / DEPOSIT_KN_N_M)
+        O.dt = packing.stable_dt(mat)
         y_top = max(O.bodies[i].state.pos[1] + O.bodies[i].shape.radius for i in self.grains)
         gap = 0.05 * w
         self.platen = Platen(O, steel, gap, length - gap, y_top, t, w)
-        self.k_min = 0.25 * mat["contact"]["kn_N_m"] * length / w
 
     def stresses(self, O):
         """Return (top, bottom, lateral) stresses in Pa: platen, floor, mean of the side walls."""

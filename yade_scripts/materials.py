@@ -100,6 +100,18 @@ def add_to_scene(O, mat):
     return grain, steel
 
 
+def scale_stiffness(O, factor):
+    """Multiply every material's young and every existing contact's kn, ks, kr by `factor`
+    (pitfall 5: contact physics is fixed when a contact forms, so both must change)."""
+    for m in O.materials:
+        m.young *= factor
+    for i in O.interactions:
+        if i.isReal:
+            i.phys.kn *= factor
+            i.phys.ks *= factor
+            i.phys.kr *= factor
+
+
 def interaction_loop(mat, grain_id, steel_id):
     """Return the InteractionLoop for the material: ScGeom6D geometry, CohFrict physics and law."""
     from yade.wrapper import (InteractionLoop, Ig2_Sphere_Sphere_ScGeom6D, Ig2_Box_Sphere_ScGeom6D,
@@ -113,3 +125,31 @@ def interaction_loop(mat, grain_id, steel_id):
                                                     always_use_moment_law=bool(mat["rolling"]["enabled"]))
     return InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(), Ig2_Box_Sphere_ScGeom6D(), Ig2_Facet_Sphere_ScGeom6D()],
                            [ip2], [law])
+
+
+def dumps(mat, header=""):
+    """Return the material as TOML text (the inverse of load for the keys in SCHEMA)."""
+    lines = [f"# {h}" if h else "#" for h in header.splitlines()] if header else []
+    top = {k: val for k, val in mat.items() if not isinstance(val, dict) and k != "source_file"}
+    lines += [f"{k} = {_toml_value(val)}" for k, val in top.items()]
+    _toml_tables(lines, [], {k: val for k, val in mat.items() if isinstance(val, dict)})
+    return "\n".join(lines) + "\n"
+
+
+def _toml_tables(lines, prefix, tables):
+    for name, table in tables.items():
+        lines += ["", f"[{'.'.join(prefix + [name])}]"]
+        lines += [f"{k} = {_toml_value(val)}" for k, val in table.items() if not isinstance(val, dict)]
+        _toml_tables(lines, prefix + [name], {k: val for k, val in table.items() if isinstance(val, dict)})
+
+
+def _toml_value(val):
+    if isinstance(val, bool):
+        return "true" if val else "false"
+    if isinstance(val, (int, float)):
+        return repr(val)
+    if isinstance(val, str):
+        return '"' + val.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(val, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in val) + "]"
+    raise TypeError(f"cannot write {type(val).__name__} to TOML")

@@ -95,6 +95,12 @@ def bed_key(mat, length, depth, seed):
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
 
 
+def translational_energy(O):
+    """Return the translational kinetic energy (J) of all dynamic bodies (frictionless grains
+    keep their spin for ever, so rotation is left out of the settling criterion)."""
+    return sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies if b.dynamic)
+
+
 def settle(O, n_grains, mat, log=print, check_s=0.02):
     """Run until the SETTLE criterion holds; return (time_s, unbalanced, ke_ratio). Raises if not."""
     from yade import utils
@@ -104,7 +110,7 @@ def settle(O, n_grains, mat, log=print, check_s=0.02):
     t0 = O.time
     while True:
         engines.advance(O, every)
-        unb, ke = utils.unbalancedForce(), utils.kineticEnergy() / scale
+        unb, ke = utils.unbalancedForce(), translational_energy(O) / scale
         if not math.isfinite(ke):
             raise RuntimeError("settling went unstable (non-finite kinetic energy)")
         if O.time - t0 >= SETTLE["t_min_s"] and unb < SETTLE["unbalanced_max"] and ke < SETTLE["ke_ratio_max"]:

@@ -63,13 +63,18 @@ def known_keys(section, table, allowed):
 
 
 def cli_main(main):
-    """Run `main()`; an InputError becomes one line on stderr and exit status 2."""
+    """Run `main()`; an InputError becomes one line on stderr and exit status 2, a RuntimeError
+    (unstable or unfinished run) one line and exit status 3."""
     try:
         code = main()
     except InputError as err:
         sys.stderr.write(f"error: {err}\n")
         sys.stderr.flush()
         raise SystemExit(2)
+    except RuntimeError as err:  # a run that went unstable or could not finish says so
+        sys.stderr.write(f"error: {err}\n")
+        sys.stderr.flush()
+        raise SystemExit(3)
     except KeyboardInterrupt:
         sys.stderr.write("interrupted\n")
         raise SystemExit(130)

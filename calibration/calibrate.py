@@ -1,0 +1,267 @@
+"""Calibrate both DEM materials against the corn's measured properties (reference study).
+
+  /usr/bin/python3 calibration/calibrate.py [--family no-rolling|rolling|both] [--jobs 2]
+
+Targets: peak friction angle 26 deg (Mohr-Coulomb fit of direct shear peaks), constrained
+modulus 3.07 MPa (E 2.76 MPa, nu 0.2), bulk density 778 kg/m3, and for the rolling family
+the dilatancy angle 2 deg. Steps, each with scipy and a stated tolerance:
+  1. density and stiffness from the oedometer: rho_p scaled by 778 / measured bulk density,
+     kn by scipy.optimize.root_scalar (secant on log kn) until |M / M_t - 1| < 3 %;
+  2. no rolling: particle friction by root_scalar (brentq on [0.01, 1.0]) until
+     |phi - 26| < 0.5 deg; rolling: friction and rolling coefficient by
+     scipy.optimize.least_squares on ((phi - 26) / 0.5 deg, (psi - 2) / 1 deg), bounded;
+  3. density and stiffness re-checked at the final friction (it changes the deposit's
+     density): rho_p and kn rescaled until within 1 % and 3 % (at most 3 oedometer runs);
+  4. a check run at the final parameters (oedometer and all shear tests), whose values go
+     to the material file's [calibration.achieved].
+Every simulation is a run of calibration/oedometer.py or direct_shear.py (two concurrent
+single-thread processes by default) in runs/<family>/<parameter hash>/...; a run whose
+meta.json is complete is never redone, so the driver resumes after a kill.
+If a family cannot reach a target, the driver says so and writes the closest material.
+"""
+import argparse
+import concurrent.futures as cf
+import datetime
+import hashlib
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+from yade_scripts import materials, records, validate  # noqa: E402
+from yade_scripts.apparatus import mohr_coulomb  # noqa: E402  (numpy only at call time)
+
+PY = "/usr/bin/python3"
+TARGETS = {"phi_deg": 26.0, "E_Pa": 2.76e6, "nu": 0.2, "psi_deg": 2.0, "bulk_density_kg_m3": 778.0}
+TARGETS["M_Pa"] = TARGETS["E_Pa"] * (1 - TARGETS["nu"]) / ((1 + TARGETS["nu"]) * (1 - 2 * TARGETS["nu"]))
+SOURCE = ("Coetzee, Basson & Vermeer 2007, J. Terramechanics 44:177-186, corn: phi 26 deg, psi 2 deg, "
+          "E 2.76 MPa, nu 0.2, bulk density 778 kg/m3 (shared/reference/reference-study.md)")
+NORMAL_STRESSES_PA = [1000.0, 2000.0, 4000.0]
+"""Vertical stress 7.63 kN/m3 x depth for 0.13-0.52 m: the tooth works at <= 0.1 m under a heap of a few 0.1 m."""
+TOL = {"M_rel": 0.03, "rho_rel": 0.01, "phi_deg": 0.5, "psi_deg": 1.0}
+"""M within 3 %: the modulus of one 206-grain cell changes by several % with the deposit's fabric."""
+
+
+class Converged(Exception):
+    """Raised inside an objective when the residual is within tolerance (stops scipy early)."""
+
+
+class Driver:
+    def __init__(self, family, base, workdir, jobs, seed, quick):
+        self.family, self.base, self.work = family, base, Path(workdir) / family
+        self.jobs, self.seed, self.quick = jobs, seed, quick
+        self.history, self.runs_done, self.runs_reused = [], 0, 0
+        self.work.mkdir(parents=True, exist_ok=True)
+
+    # -- running simulations ---------------------------------------------------------------
+    def material(self, kn, mu, eta, rho):
+        mat = json.loads(json.dumps(self.base))
+        mat["contact"].update(kn_N_m=float(kn), friction=float(mu))
+        mat["rolling"]["eta_roll"] = float(eta)
+        mat["particles"]["density_kg_m3"] = float(rho)
+        mat.pop("calibration", None)
+        mat.pop("source_file", None)
+        return materials.check(mat, mat["name"])
+
+    def folder(self, mat):
+        key = hashlib.sha256(json.dumps(mat, sort_keys=True).encode()).hexdigest()[:12]
+        d = self.work / key
+        d.mkdir(exist_ok=True)
+        if not (d / "material.toml").exists():
+            records.atomic_write_text(d / "material.toml", materials.dumps(mat, "trial material (calibration)"))
+        return d
+
+    def run(self, jobs):
+        """Run (script, material folder, extra args, out name) jobs not yet complete; return their metas."""
+        def one(job):
+            script, d, extra, name = job
+            out = d / name
+            try:
+                meta = records.read_meta(out)
+                self.runs_reused += 1
+                return meta
+            except records.IncompleteRecord:
+                pass
+            cmd = [PY, str(HERE / script), "--material", str(d / "material.toml"), "--out", str(out),
+                   "--seed", str(self.seed), "--force"] + extra
+            res = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
+            if res.returncode != 0:
+                raise RuntimeError(f"{script} failed in {out}: {res.stderr.strip().splitlines()[-1:]}")
+            self.runs_done += 1
+            return records.read_meta(out)
+        with cf.ThreadPoolExecutor(self.jobs) as pool:
+            return list(pool.map(one, jobs))
+
+    def box_args(self):
+        return ["--max-shift", "20", "--box-length", "150", "--box-height", "80"] if self.quick else []
+
+    def oedometer(self, mat):
+        extra = ["--cell-length", "150", "--cell-height", "60", "--peak-stress", "80000"] if self.quick else []
+        return self.run([("oedometer.py", self.folder(mat), extra, "oedometer")])[0]
+
+    def shear(self, mat):
+        d = self.folder(mat)
+        metas = self.run([("direct_shear.py", d, ["--normal-stress", str(s)] + self.box_args(), f"shear_{s:.0f}Pa")
+                          for s in self.stresses])
+        peak = mohr_coulomb([m["peak_normal_stress_Pa"] for m in metas], [m["peak_shear_stress_Pa"] for m in metas])
+        res = mohr_coulomb([m["residual_normal_stress_Pa"] for m in metas],
+                           [m["residual_shear_stress_Pa"] for m in metas])
+        psi = sum(m["dilatancy_deg"] for m in metas) / len(metas)
+        return dict(phi_deg=peak[0], cohesion_Pa=peak[1], phi_origin_deg=peak[2], phi_residual_deg=res[0],
+                    psi_deg=psi, folder=str(d.relative_to(self.work.parent)))
+
+    def log(self, step, mat, **values):
+        row = dict(step=step, kn_N_m=mat["contact"]["kn_N_m"], friction=mat["contact"]["friction"],
+                   eta_roll=mat["rolling"]["eta_roll"], density_kg_m3=mat["particles"]["density_kg_m3"], **values)
+        self.history.append(row)
+        print(f"[{self.family}] {step}: " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+                                                   for k, v in row.items() if k != "step"), flush=True)
+
+    # -- the calibration -------------------------------------------------------------------
+    def calibrate(self):
+        c, r, p = self.base["contact"], self.base["rolling"], self.base["particles"]
+        kn, mu, eta, rho = c["kn_N_m"], c["friction"], r["eta_roll"], p["density_kg_m3"]
+        rolling = bool(r["enabled"])
+        self.stresses = NORMAL_STRESSES_PA[::2] if self.quick else NORMAL_STRESSES_PA
+        from scipy import optimize
+
+        # 1. density and stiffness (oedometer)
+        first = self.oedometer(self.material(kn, mu, eta, rho))
+        rho = rho * TARGETS["bulk_density_kg_m3"] / first["bulk_density_kg_m3"]
+        self.log("density", self.material(kn, mu, eta, rho), bulk_density_kg_m3=first["bulk_density_kg_m3"])
+
+        def stiffness(log_kn):
+            m = self.oedometer(self.material(math.exp(log_kn), mu, eta, rho))
+            self.log("stiffness", self.material(math.exp(log_kn), mu, eta, rho), M_Pa=m["constrained_modulus_Pa"])
+            res = math.log(m["constrained_modulus_Pa"] / TARGETS["M_Pa"])
+            if abs(res) < math.log1p(TOL["M_rel"]):
+                raise Converged(log_kn)
+            return res
+        kn = math.exp(self.solve(lambda: optimize.root_scalar(
+            stiffness, x0=math.log(kn), x1=math.log(kn * TARGETS["M_Pa"] / first["constrained_modulus_Pa"]),
+            method="secant", maxiter=6)))
+
+        # 2. friction (and rolling coefficient) from the shear box
+        if not rolling:
+            def friction(m_):
+                s = self.shear(self.material(kn, m_, eta, rho))
+                self.log("friction", self.material(kn, m_, eta, rho), **s)
+                res = s["phi_deg"] - TARGETS["phi_deg"]
+                if abs(res) < TOL["phi_deg"]:
+                    raise Converged(m_)
+                return res
+            try:
+                mu = self.solve(lambda: optimize.root_scalar(friction, bracket=(0.01, 1.0), method="brentq",
+                                                             xtol=0.005, maxiter=10))
+            except ValueError:  # no sign change: the target is out of reach in the bracket
+                best = min(self.history, key=lambda h: abs(h.get("phi_deg", 1e9) - TARGETS["phi_deg"]))
+                mu = best["friction"]
+        else:
+            def shear_residuals(x):
+                s = self.shear(self.material(kn, x[0], x[1], rho))
+                self.log("friction+rolling", self.material(kn, x[0], x[1], rho), **s)
+                res = [(s["phi_deg"] - TARGETS["phi_deg"]) / TOL["phi_deg"],
+                       (s["psi_deg"] - TARGETS["psi_deg"]) / TOL["psi_deg"]]
+                if all(abs(v) < 1 for v in res):
+                    raise Converged(x)
+                return res
+            x = self.solve(lambda: optimize.least_squares(shear_residuals, x0=[mu, eta], bounds=([0.01, 0.005], [1.0, 0.5]),
+                                                          diff_step=0.15, max_nfev=12 if not self.quick else 3))
+            mu, eta = float(x[0]), float(x[1])
+
+        # 3. density and stiffness again: the friction changes how densely the grains deposit
+        for _ in range(3):
+            oed = self.oedometer(self.material(kn, mu, eta, rho))
+            dens_ok = abs(oed["bulk_density_kg_m3"] / TARGETS["bulk_density_kg_m3"] - 1) < TOL["rho_rel"]
+            m_ok = abs(oed["constrained_modulus_Pa"] / TARGETS["M_Pa"] - 1) < TOL["M_rel"]
+            self.log("recheck", self.material(kn, mu, eta, rho), M_Pa=oed["constrained_modulus_Pa"],
+                     bulk_density_kg_m3=oed["bulk_density_kg_m3"])
+            if dens_ok and m_ok:
+                break
+            rho *= TARGETS["bulk_density_kg_m3"] / oed["bulk_density_kg_m3"]
+            kn *= TARGETS["M_Pa"] / oed["constrained_modulus_Pa"]  # M is close to linear in kn
+
+        # 4. check run at the final parameters
+        final = self.material(kn, mu, eta, rho)
+        oed, s = self.oedometer(final), self.shear(final)
+        achieved = dict(phi_deg=s["phi_deg"], phi_residual_deg=s["phi_residual_deg"], psi_deg=s["psi_deg"],
+                        cohesion_Pa=s["cohesion_Pa"], M_Pa=oed["constrained_modulus_Pa"],
+                        E_Pa=oed["constrained_modulus_Pa"] * TARGETS["E_Pa"] / TARGETS["M_Pa"], K0=oed["K0"],
+                        bulk_density_kg_m3=oed["bulk_density_kg_m3"])
+        self.log("final", final, **{k: v for k, v in achieved.items()})
+        return final, achieved
+
+    def solve(self, call):
+        """Run a scipy solver; a Converged exception ends it at the value inside tolerance."""
+        try:
+            out = call()
+        except Converged as done:
+            return done.args[0]
+        return out.root if hasattr(out, "root") else out.x
+
+
+def verdict(family, achieved, rolling):
+    """Return the list of targets missed, each as one sentence."""
+    missed = []
+    if abs(achieved["phi_deg"] - TARGETS["phi_deg"]) > 1.0:
+        missed.append(f"phi {achieved['phi_deg']:.1f} deg is outside 26 +- 1 deg")
+    if abs(achieved["E_Pa"] / TARGETS["E_Pa"] - 1) > 0.05:
+        missed.append(f"E {achieved['E_Pa'] / 1e6:.2f} MPa is outside 2.76 MPa +- 5 %")
+    if abs(achieved["bulk_density_kg_m3"] / TARGETS["bulk_density_kg_m3"] - 1) > 0.02:
+        missed.append(f"bulk density {achieved['bulk_density_kg_m3']:.0f} kg/m3 is outside 778 +- 2 %")
+    if abs(achieved["psi_deg"] - TARGETS["psi_deg"]) > 2.0:
+        missed.append(f"dilatancy {achieved['psi_deg']:.1f} deg is outside 2 +- 2 deg"
+                      + ("" if rolling else " (not a target of this family)"))
+    return missed
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.error = lambda msg: (_ for _ in ()).throw(validate.InputError(msg))
+    ap.add_argument("--family", default="both", help="no-rolling, rolling or both")
+    ap.add_argument("--jobs", type=int, default=2, help="concurrent single-thread simulations (default 2)")
+    ap.add_argument("--seed", type=int, default=1, help="packing seed of every test")
+    ap.add_argument("--workdir", default=str(HERE / "runs"), help="folder of the runs (resumable)")
+    ap.add_argument("--materials", default=str(HERE / "materials"), help="folder of the material files")
+    ap.add_argument("--quick", action="store_true", help="tiny calibration (small boxes, 2 stresses) for tests")
+    args = ap.parse_args(sys.argv[1:] if argv is None else argv)
+    validate.choice("--family", args.family, ("no-rolling", "rolling", "both"))
+    validate.number("--jobs", args.jobs, lo=1, hi=16, integer=True)
+    validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
+    families = ["no-rolling", "rolling"] if args.family == "both" else [args.family]
+    paths = {f: Path(args.materials) / f"corn-{f}.toml" for f in families}
+    bases = {f: materials.load(paths[f]) for f in families}
+    for fam in families:
+        t0 = time.time()
+        drv = Driver(fam, bases[fam], args.workdir, args.jobs, args.seed, args.quick)
+        final, achieved = drv.calibrate()
+        rolling = bool(final["rolling"]["enabled"])
+        missed = verdict(fam, achieved, rolling)
+        final["calibration"] = {
+            "status": "calibrated" if not missed else "closest reachable: " + "; ".join(missed),
+            "targets": {k: TARGETS[k] for k in ("phi_deg", "E_Pa", "M_Pa", "bulk_density_kg_m3")}
+            | ({"psi_deg": TARGETS["psi_deg"]} if rolling else {}),
+            "targets_source": SOURCE,
+            "normal_stresses_Pa": drv.stresses,
+            "method": "calibration/calibrate.py: oedometer (M, bulk density), direct shear (Mohr-Coulomb of peaks)",
+            "date": datetime.date.today().isoformat(), "seed": args.seed,
+            "simulations_run": drv.runs_done, "simulations_reused": drv.runs_reused,
+            "wall_s": round(time.time() - t0, 1), "git_revision": records.git_revision(),
+            "achieved": achieved}
+        header = (f"Corn as 2D discs, {'with' if rolling else 'without'} rolling resistance.\n"
+                  "Written by calibration/calibrate.py: do not edit by hand; re-run the calibration.")
+        records.atomic_write_text(paths[fam], materials.dumps(final, header))
+        cols = list(dict.fromkeys(k for h in drv.history for k in h))
+        records.write_csv(drv.work / "history.csv", cols, [[h.get(k, "") for k in cols] for h in drv.history])
+        print(f"[{fam}] {'all targets met' if not missed else 'TARGETS MISSED: ' + '; '.join(missed)}; "
+              f"{drv.runs_done} simulations run, {drv.runs_reused} reused, {time.time() - t0:.0f} s; wrote {paths[fam]}")
+    return 0
+
+
+if __name__ == "__main__":
+    validate.cli_main(main)
