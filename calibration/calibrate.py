@@ -19,7 +19,6 @@ single-thread processes by default) in runs/<family>/<parameter hash>/...; a run
 meta.json is complete is never redone, so the driver resumes after a kill.
 If a family cannot reach a target, the driver says so and writes the closest material.
 """
-import argparse
 import concurrent.futures as cf
 import datetime
 import hashlib
@@ -221,8 +220,7 @@ def verdict(family, achieved, rolling):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.error = lambda msg: (_ for _ in ()).throw(validate.InputError(msg))
+    ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--family", default="both", help="no-rolling, rolling or both")
     ap.add_argument("--jobs", type=int, default=2, help="concurrent single-thread simulations (default 2)")
     ap.add_argument("--seed", type=int, default=1, help="packing seed of every test")

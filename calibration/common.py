@@ -19,16 +19,9 @@ OVERRIDES = {"kn": ("contact", "kn_N_m"), "friction": ("contact", "friction"),
 """Option (and table column) -> material field: --kn N/m, --friction, --eta-roll, --density kg/m3."""
 
 
-class Parser(argparse.ArgumentParser):
-    """argparse with one-line errors and exit status 2."""
-
-    def error(self, message):
-        raise validate.InputError(message)
-
-
 def parser(description):
     """Return a Parser with the options every calibration scene has."""
-    ap = Parser(description=description)
+    ap = validate.ArgumentParser(description=description)
     ap.add_argument("--material", required="YADE_BATCH" not in os.environ, help="material TOML")
     ap.add_argument("--out", required="YADE_BATCH" not in os.environ, help="output folder")
     ap.add_argument("--seed", type=int, default=1, help="packing seed")

@@ -3,7 +3,6 @@
 Runs the preset (default: studies/presets/default.toml) and writes the records contract
 (meta.json, force.csv, snap_/pdr_ CSVs, stress CSV, PNGs) to --out.
 """
-import argparse
 import os
 import sys
 
@@ -16,7 +15,7 @@ runtime.start_run()  # first thing: close the yade launcher's servers, bound std
 
 def parse(argv):
     from yade_scripts.fill import preset_names
-    ap = argparse.ArgumentParser(prog="studies/fill.py", description="2D DEM bucket filling in corn (YADE).")
+    ap = validate.ArgumentParser(prog="studies/fill.py", description="2D DEM bucket filling in corn (YADE).")
     ap.add_argument("--material", help="material TOML (default: the preset's)")
     ap.add_argument("--distance", type=float, metavar="MM", help="drag distance in mm (default 800)")
     ap.add_argument("--speed", type=float, metavar="MM_S", help="drag speed in mm/s (default: preset)")

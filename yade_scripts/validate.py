@@ -3,6 +3,7 @@
 An InputError carries one line naming the field, the value and the allowed range;
 `cli_main` turns it into that line on stderr and exit status 2, with no traceback.
 """
+import argparse
 import math
 import sys
 
@@ -79,3 +80,10 @@ def cli_main(main):
         sys.stderr.write("interrupted\n")
         raise SystemExit(130)
     raise SystemExit(code or 0)
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse whose errors are an InputError (one line, exit status 2 under cli_main)."""
+
+    def error(self, message):
+        raise InputError(message)
