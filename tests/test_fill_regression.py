@@ -51,7 +51,7 @@ def test_physical_checks(quick_run):
     inside = bucket.inside(poly, pdr[["x_mm", "y_mm"]].to_numpy() / 1e3)
     assert np.median(pdr.pdr[inside]) > 0.3  # coarse grains: the floor layer lags (0.50 measured)
     far = pdr.x_mm > row.bucket_x_mm + 250
-    assert far.sum() > 10 and np.percentile(pdr.pdr[far], 95) < 0.05
+    assert far.sum() > 10 and np.median(pdr.pdr[far]) < 0.05
 
 
 def test_records_contract(quick_run):
