@@ -2,7 +2,8 @@
 
   /usr/bin/python3 calibration/calibrate.py [--family no-rolling|rolling|both] [--jobs 2]
 
-Targets: peak friction angle 26 deg (Mohr-Coulomb fit of direct shear peaks), constrained
+Targets: peak friction angle 26 deg (Mohr-Coulomb fit of the direct shear peaks through the
+origin, as the corn is cohesionless; the free fit's angle and intercept are reported), constrained
 modulus 3.07 MPa (E 2.76 MPa, nu 0.2), bulk density 778 kg/m3, and for the rolling family
 the dilatancy angle 2 deg. Steps, each with scipy and a stated tolerance:
   1. density and stiffness from the oedometer: rho_p scaled by 778 / measured bulk density,
@@ -46,6 +47,14 @@ TOL = {"M_rel": 0.03, "rho_rel": 0.01, "phi_deg": 0.5, "psi_deg": 1.0}
 """M within 3 %: the modulus of one 206-grain cell changes by several % with the deposit's fabric."""
 
 
+CODE_HASH = hashlib.sha256(b"".join(
+    p.read_bytes() for p in sorted([*HERE.glob("*.py"), *(HERE.parent / "yade_scripts").glob("*.py")])
+    if p.name != "calibrate.py")).hexdigest()
+OEDOMETER_SEEDS = 3
+"""The modulus of one 206-grain cell scatters by up to 15 % with the deposit (a density change
+of 2 % moved M from 3.10 to 2.62 MPa): M and bulk density are means over 3 seeds."""
+
+
 class Converged(Exception):
     """Raised inside an objective when the residual is within tolerance (stops scipy early)."""
 
@@ -68,7 +77,9 @@ class Driver:
         return materials.check(mat, mat["name"])
 
     def folder(self, mat):
-        key = hashlib.sha256(json.dumps(mat, sort_keys=True).encode()).hexdigest()[:12]
+        """Return the run folder of a trial material: keyed by the material and the code of the
+        apparatus, so that a resumed calibration never reuses runs of other code."""
+        key = hashlib.sha256(json.dumps(mat, sort_keys=True).encode() + CODE_HASH.encode()).hexdigest()[:12]
         d = self.work / key
         d.mkdir(exist_ok=True)
         if not (d / "material.toml").exists():
@@ -86,8 +97,9 @@ class Driver:
                 return meta
             except records.IncompleteRecord:
                 pass
+            seed = [] if "--seed" in extra else ["--seed", str(self.seed)]
             cmd = [PY, str(HERE / script), "--material", str(d / "material.toml"), "--out", str(out),
-                   "--seed", str(self.seed), "--force"] + extra
+                   "--force"] + seed + extra
             res = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
             if res.returncode != 0:
                 raise RuntimeError(f"{script} failed in {out}: {res.stderr.strip().splitlines()[-1:]}")
@@ -100,8 +112,14 @@ class Driver:
         return ["--max-shift", "20", "--box-length", "150", "--box-height", "80"] if self.quick else []
 
     def oedometer(self, mat):
+        """Return the oedometer results averaged over OEDOMETER_SEEDS seeds."""
         extra = ["--cell-length", "150", "--cell-height", "60", "--peak-stress", "80000"] if self.quick else []
-        return self.run([("oedometer.py", self.folder(mat), extra, "oedometer")])[0]
+        seeds = range(self.seed, self.seed + (1 if self.quick else OEDOMETER_SEEDS))
+        metas = self.run([("oedometer.py", self.folder(mat), extra + ["--seed", str(s)], f"oedometer_seed{s}")
+                          for s in seeds])
+        mean = {k: sum(m[k] for m in metas) / len(metas) for k in ("constrained_modulus_Pa", "bulk_density_kg_m3", "K0")}
+        mean["spread_M_Pa"] = max(m["constrained_modulus_Pa"] for m in metas) - min(m["constrained_modulus_Pa"] for m in metas)
+        return mean
 
     def shear(self, mat):
         d = self.folder(mat)
@@ -111,7 +129,9 @@ class Driver:
         res = mohr_coulomb([m["residual_normal_stress_Pa"] for m in metas],
                            [m["residual_shear_stress_Pa"] for m in metas])
         psi = sum(m["dilatancy_deg"] for m in metas) / len(metas)
-        return dict(phi_deg=peak[0], cohesion_Pa=peak[1], phi_origin_deg=peak[2], phi_residual_deg=res[0],
+        # cohesionless corn (c = 0 measured): the angle is fitted through the origin; the free
+        # line's angle and intercept are reported next to it
+        return dict(phi_deg=peak[2], phi_free_fit_deg=peak[0], cohesion_free_fit_Pa=peak[1], phi_residual_deg=res[2],
                     psi_deg=psi, folder=str(d.relative_to(self.work.parent)))
 
     def log(self, step, mat, **values):
@@ -189,7 +209,8 @@ class Driver:
         final = self.material(kn, mu, eta, rho)
         oed, s = self.oedometer(final), self.shear(final)
         achieved = dict(phi_deg=s["phi_deg"], phi_residual_deg=s["phi_residual_deg"], psi_deg=s["psi_deg"],
-                        cohesion_Pa=s["cohesion_Pa"], M_Pa=oed["constrained_modulus_Pa"],
+                        phi_free_fit_deg=s["phi_free_fit_deg"], cohesion_free_fit_Pa=s["cohesion_free_fit_Pa"],
+                        M_Pa=oed["constrained_modulus_Pa"],
                         E_Pa=oed["constrained_modulus_Pa"] * TARGETS["E_Pa"] / TARGETS["M_Pa"], K0=oed["K0"],
                         bulk_density_kg_m3=oed["bulk_density_kg_m3"])
         self.log("final", final, **{k: v for k, v in achieved.items()})

@@ -68,7 +68,7 @@ def main(argv=None):
     args, mat = options(argv)
     out = records.prepare_out_dir(args.out, force=args.force)
     from yade import O
-    from yade_scripts import apparatus, engines, packing
+    from yade_scripts import apparatus, packing
     t_wall = time.time()
     L, H, shift = args.box_length / 1e3, args.box_height / 1e3, args.max_shift / 1e3
     box = apparatus.ShearBox(O, mat, L, H / 2, shift, args.seed, log=lambda *a: None)
@@ -80,17 +80,24 @@ def main(argv=None):
     apparatus.consolidate(O, box.platen, target, box.k_min, v_max)
     y0, rate = box.platen.bottom(O), args.rate / 1e3
     box.move_lower(O, rate)
-    every, ds = 10, 2e-4
-    chunks = max(1, int(round(ds / (rate * O.dt * every))))
+    ds = 2e-4
+    steps = max(1, int(round(ds / (rate * O.dt))))
     rows, n = [], int(round(shift / ds))
-    servo_err = []
+    servo_err, area = [], L * box.t
     for k in range(1, n + 1):
-        for _ in range(chunks):
-            servo_err.append(box.platen.servo(O, target, box.k_min, every, v_max))
-            engines.advance(O, every)
-        up, low = box.shear_force(O)
-        area = L * box.t
-        rows.append([k * rate * chunks * every * O.dt * 1e3, up / area, low / area, box.platen.force(O) / area,
+        # the servo acts at every step (a proportional servo acting every 10 steps lagged the
+        # contracting sample by 12-16 % of the load); recorded forces are means over the
+        # sample's steps, as the instantaneous platen force jumps by tens of % between steps
+        sums = [0.0, 0.0, 0.0]
+        for _ in range(steps):
+            O.step()
+            up, low = box.shear_force(O)
+            sums[0] += up
+            sums[1] += low
+            sums[2] += box.platen.force(O)
+            servo_err.append(box.platen.servo(O, target, box.k_min, 1, v_max))
+        m = steps  # steps in this sample
+        rows.append([k * rate * m * O.dt * 1e3, sums[0] / m / area, sums[1] / m / area, sums[2] / m / area,
                      (box.platen.bottom(O) - y0) * 1e3, O.time])
         if not math.isfinite(rows[-1][1]):
             raise RuntimeError(f"unstable at {rows[-1][0]:.1f} mm: non-finite shear force; stopped")

@@ -40,6 +40,8 @@ def options(argv=None):
     ap.add_argument("--peak-stress", type=float, default=80e3, help="peak axial stress in Pa (default 80000)")
     ap.add_argument("--cell-length", type=float, default=250.0, help="cell length in mm (default 250)")
     ap.add_argument("--cell-height", type=float, default=80.0, help="fill height in mm (default 80)")
+    ap.add_argument("--lattice", action="store_true",
+                    help="square lattice of equal discs instead of a rained fill (known answer, for tests)")
     args = common.parse(ap, argv)
     validate.number("--peak-stress", args.peak_stress, lo=M_RANGE_PA[1], hi=1e7)
     validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
@@ -67,7 +69,7 @@ def main(argv=None):
     from yade_scripts import apparatus, engines, packing
     t_wall = time.time()
     L, H = args.cell_length / 1e3, args.cell_height / 1e3
-    cell = apparatus.Oedometer(O, mat, L, H, args.seed, log=lambda *a: None)
+    cell = apparatus.Oedometer(O, mat, L, H, args.seed, log=lambda *a: None, lattice=args.lattice)
     speed, ds = 5e-3, 1e-5
     steps = max(1, int(round(ds / (speed * O.dt))))
     rows, peaks = [], []

@@ -37,9 +37,10 @@ class Platen:
         """Give the platen a vertical velocity (m/s)."""
         O.bodies[self.id].state.vel = (0, vy, 0)
 
-    def servo(self, O, target_N, k_min, every, v_max):
-        """Set the velocity that closes half the force error in `every` steps; return the error ratio."""
-        f = self.force(O)
+    def servo(self, O, target_N, k_min, every, v_max, f=None):
+        """Set the velocity that closes half the force error in `every` steps; return the error ratio.
+        f: the force to control (default: the platen's current force)."""
+        f = self.force(O) if f is None else f
         k = max(self.stiffness(O), k_min)
         vy = float(np.clip(-0.5 * (target_N - f) / k / (every * O.dt), -v_max, v_max))
         self.move(O, vy)
@@ -122,7 +123,7 @@ class Oedometer:
     """Rigid cell of inner length L, filled to height H, compressed by a top platen at a set speed.
     The sample is deposited with kn = DEPOSIT_KN_N_M, then switched to the material's kn."""
 
-    def __init__(self, O, mat, length, height, seed, log=print):
+    def __init__(self, O, mat, length, height, seed, log=print, lattice=False):
         self.mat, self.L = mat, length
         self.t = t = materials.thickness(mat)
         deposit = dict(mat, contact=dict(mat["contact"], kn_N_m=DEPOSIT_KN_N_M))
@@ -132,7 +133,12 @@ class Oedometer:
         self.bottom = packing.add_box_walls(O, steel, [(0.5 * length, -0.5 * w, 0.5 * length + w, 0.5 * w)], t)
         self.sides = packing.add_box_walls(O, steel, [(-0.5 * w, 0.5 * top, 0.5 * w, 0.5 * top),
                                                       (length + 0.5 * w, 0.5 * top, 0.5 * w, 0.5 * top)], t)
-        self.grains = packing.rain(O, mat, grain, 0.0, length, 0.0, height, seed)
+        if lattice:  # columns of equal discs touching each other and the walls
+            d = mat["particles"]["d_mean_m"]
+            self.grains = packing.add_discs(O, mat, grain, [((d * (i + 0.5), d * (j + 0.5)), d / 2)
+                                                            for i in range(int(length / d)) for j in range(int(height / d))])
+        else:
+            self.grains = packing.rain(O, mat, grain, 0.0, length, 0.0, height, seed)
         packing.settle(O, len(self.grains), deposit, log)
         materials.scale_stiffness(O, mat["contact"]["kn_N_m"] / DEPOSIT_KN_N_M)
         O.dt = packing.stable_dt(mat)

@@ -1,0 +1,49 @@
+"""Flow-zone and surface measures from fill records (no YADE): free surface, PDR zones, shear band angle."""
+import math
+
+import numpy as np
+import pandas as pd
+
+
+def free_surface(snap, bin_mm=None):
+    """Return (x_mm, y_mm): the top of the bed in bins one mean diameter wide (highest grain top)."""
+    bin_mm = bin_mm or 2 * snap.r_mm.mean()
+    k = np.floor(snap.x_mm / bin_mm).astype(int)
+    top = (snap.y_mm + snap.r_mm).groupby(k).max()
+    return (top.index.to_numpy() + 0.5) * bin_mm, top.to_numpy()
+
+
+def pdr_zones(pdr, moving=0.5, still=0.1):
+    """Return the areas (m2, per slab) of grains moving with the bucket (PDR >= moving) and
+    of the shearing zone (still <= PDR < moving)."""
+    area = math.pi * (pdr.r_mm / 1e3) ** 2
+    return dict(moving_area_m2=float(area[pdr.pdr >= moving].sum()),
+                shear_zone_area_m2=float(area[(pdr.pdr >= still) & (pdr.pdr < moving)].sum()))
+
+
+def shear_band_angle(pdr, tip_x_mm, tip_y_mm, still=0.1):
+    """Return the angle (deg from horizontal) of the front of the disturbed zone ahead of the tooth.
+
+    For grains ahead of the tip and above it, the front at each height (1-diameter bands) is
+    the farthest grain with PDR >= still; a line through the tip is fitted to these points.
+    Rankine's passive failure plane is at 45 - phi/2 from the horizontal.
+    """
+    ahead = pdr[(pdr.x_mm > tip_x_mm) & (pdr.y_mm > tip_y_mm) & (pdr.pdr >= still)]
+    if len(ahead) < 5:
+        return float("nan")
+    band = 2 * pdr.r_mm.mean()
+    front = ahead.groupby(np.floor((ahead.y_mm - tip_y_mm) / band)).x_mm.max()
+    dy = (front.index.to_numpy() + 0.5) * band
+    dx = front.to_numpy() - tip_x_mm
+    slope = float(dx @ dy / (dx @ dx))  # line through the tip: dy = slope * dx
+    return math.degrees(math.atan(slope))
+
+
+def windowed_table(force, step_mm=100, column="draft_N"):
+    """Return a DataFrame of the mean and standard deviation of `column` per displacement window."""
+    edges = np.arange(0, force.disp_mm.max() + 1e-9, step_mm)
+    rows = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        sel = force[(force.disp_mm > a) & (force.disp_mm <= b)][column]
+        rows.append(dict(window_mm=f"{a:.0f}-{b:.0f}", mean=sel.mean(), std=sel.std()))
+    return pd.DataFrame(rows)
