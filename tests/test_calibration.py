@@ -1,0 +1,32 @@
+"""A tiny calibration (small boxes, two normal stresses): it writes a complete material file,
+and a second run resumes from the finished runs without redoing any."""
+import shutil
+import tomllib
+
+from tests.conftest import ROOT, run_script
+
+
+def test_tiny_calibration_writes_material_and_resumes(tmp_path):
+    mats = tmp_path / "materials"
+    mats.mkdir()
+    shutil.copy(ROOT / "tests/reference/quick-material.toml", mats / "corn-no-rolling.toml")
+    args = [ROOT / "calibration/calibrate.py", "--quick", "--family", "no-rolling", "--materials", mats,
+            "--workdir", tmp_path / "runs"]
+    first = run_script(args, tmp_path, timeout=900)
+    assert first.returncode == 0, first.stderr[-2000:]
+    mat = tomllib.loads((mats / "corn-no-rolling.toml").read_text())
+    cal = mat["calibration"]
+    assert cal["simulations_run"] > 3
+    for k in ("phi_deg", "phi_residual_deg", "psi_deg", "E_Pa", "bulk_density_kg_m3"):
+        assert k in cal["achieved"]
+    assert cal["normal_stresses_Pa"] == [1000.0, 4000.0]
+    assert cal["targets"]["phi_deg"] == 26.0
+    assert 0.01 <= mat["contact"]["friction"] <= 1.0 and mat["contact"]["kn_N_m"] > 0
+    # the driver starts from the written file: restore the seed to repeat the same calibration
+    shutil.copy(ROOT / "tests/reference/quick-material.toml", mats / "corn-no-rolling.toml")
+    second = run_script(args, tmp_path, timeout=900)
+    assert second.returncode == 0, second.stderr[-2000:]
+    again = tomllib.loads((mats / "corn-no-rolling.toml").read_text())
+    assert again["calibration"]["simulations_run"] == 0
+    assert again["calibration"]["simulations_reused"] == cal["simulations_run"] + cal["simulations_reused"]
+    assert again["contact"] == mat["contact"] and again["calibration"]["achieved"] == cal["achieved"]
