@@ -11,7 +11,8 @@ import sys
 import tempfile
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SCRIPT = os.path.abspath(__file__ if __file__.endswith(".py") else sys.argv[0])  # yade -x: __file__ is the launcher
+sys.path.insert(0, os.path.dirname(os.path.dirname(SCRIPT)))
 from yade_scripts import runtime  # noqa: E402
 
 runtime.start_run()

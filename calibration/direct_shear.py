@@ -17,7 +17,8 @@ import os
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+SCRIPT = os.path.abspath(__file__ if __file__.endswith(".py") else sys.argv[0])  # yade -x: __file__ is the launcher
+sys.path.insert(0, os.path.dirname(SCRIPT))
 import common  # noqa: E402
 from yade_scripts import records, runtime, validate  # noqa: E402
 

@@ -6,7 +6,8 @@ Runs the preset (default: studies/presets/default.toml) and writes the records c
 import os
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SCRIPT = os.path.abspath(__file__ if __file__.endswith(".py") else sys.argv[0])  # yade -x: __file__ is the launcher
+ROOT = os.path.dirname(os.path.dirname(SCRIPT))
 sys.path.insert(0, ROOT)
 from yade_scripts import runtime, validate  # noqa: E402
 
