@@ -35,7 +35,6 @@ def parse(ap, argv=None):
     """Return options from the command line, or from the yade-batch table line if YADE_BATCH is set."""
     if os.environ.get("YADE_BATCH"):
         from yade import utils
-        from yade.params import table  # noqa: F401
         defaults = {a.dest: a.default for a in ap._actions if a.dest != "help"}
         defaults = {k: ("" if v is None else v) for k, v in defaults.items()}
         utils.readParamsFromTable(noTableOk=False, **defaults)

@@ -6,7 +6,6 @@ Reads only records (meta.json, force.csv, snap_/pdr_/stress_ CSVs); refuses inco
 """
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 

@@ -3,7 +3,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from yade_scripts.records import IncompleteRecord, read_meta  # noqa: F401  (re-exported)
+from yade_scripts.records import IncompleteRecord, read_meta
+
+__all__ = ["IncompleteRecord", "read_meta", "load_fill", "windowed_mean"]
 
 
 def load_fill(folder):

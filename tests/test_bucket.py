@@ -49,7 +49,7 @@ def test_facets_cover_each_segment_once_at_the_layer_plane(yade_O):
     mat = materials.load(ROOT / "calibration/materials/corn-no-rolling.toml")
     g, s = materials.add_to_scene(yade_O, mat)
     t = materials.thickness(mat)
-    bk = bucket.Bucket(yade_O, {}, s, (0.5, 0.2), t)
+    bk = bucket.Bucket.build(yade_O, {}, s, (0.5, 0.2), t)
     assert len(bk.ids) == 3
     lip, heel = bk.points()[1], bk.points()[2]
     mid = 0.5 * (lip + heel)

@@ -12,7 +12,6 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from tests.conftest import ROOT
 from tests.regression import REFERENCE, features, run_quick
 from yade_scripts import RIG_WIDTH_M, bucket
 

@@ -89,18 +89,24 @@ def segment_distance(xy, a, b):
 
 
 class Bucket:
-    """A rigid bucket of facets in a YADE scene, placed with its tooth tip at `tip_xy`."""
+    """A rigid bucket: the facet ids in a YADE scene and the tracked pose of its tooth tip."""
 
-    def __init__(self, O, params, steel_id, tip_xy, t, rot_rad=0.0):
-        from yade import utils
+    def __init__(self, params, ids, tip_xy, rot_rad=0.0):
         self.params = check(params)
         self.local = profile(self.params)
+        self.ids = list(ids)
         self.tip = np.array(tip_xy, dtype=float)
         self.rot = float(rot_rad)
-        self.ids = []
-        for a, b in zip(self.points()[:-1], self.points()[1:]):
-            f = utils.facet([(a[0], a[1], -t), (a[0], a[1], t), (b[0], b[1], 0.0)], fixed=True, material=steel_id)
-            self.ids.append(O.bodies.append(f))
+
+    @classmethod
+    def build(cls, O, params, steel_id, tip_xy, t, rot_rad=0.0):
+        """Add the bucket's facets (one per profile segment) to the scene; return the Bucket."""
+        from yade import utils
+        pts = place(profile(check(params)), tip_xy, rot_rad)
+        ids = [O.bodies.append(utils.facet([(a[0], a[1], -t), (a[0], a[1], t), (b[0], b[1], 0.0)],
+                                           fixed=True, material=steel_id))
+               for a, b in zip(pts[:-1], pts[1:])]
+        return cls(params, ids, tip_xy, rot_rad)
 
     def points(self):
         """Return the current profile vertices (4, 2) in the scene, m."""

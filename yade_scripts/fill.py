@@ -111,7 +111,7 @@ class FillRun:
         x0 = mo["start_x_m"]
         surf = packing.surface_height(O, x0 - bucket_mod.length(self.cfg["bucket"]), x0 + 0.05)
         self.start = (x0, surf - mo["engage_m"])
-        bk = bucket_mod.Bucket(O, self.cfg["bucket"], self.bed["steel_mat"], self.start, self.t)
+        bk = bucket_mod.Bucket.build(O, self.cfg["bucket"], self.bed["steel_mat"], self.start, self.t)
         removed = self._clear_bucket(O, bk)
         self.log(f"bucket: tooth at x {x0 * 1e3:.0f} mm, {mo['engage_m'] * 1e3:.0f} mm below the surface "
                  f"({surf * 1e3:.1f} mm); {removed} overlapping grains removed")
@@ -133,11 +133,10 @@ class FillRun:
             O.bodies.erase(i)
         return len(doomed)
 
-    def _bucket(self, O):
-        """Return a Bucket view of the facets in the scene at the tracked pose."""
-        bk = bucket_mod.Bucket.__new__(bucket_mod.Bucket)
-        bk.params, bk.local = self.cfg["bucket"], bucket_mod.profile(self.cfg["bucket"])
-        bk.ids, bk.tip, bk.rot, bk.start_x = self.facets, np.array(self.pose[:2]), self.pose[2], self.start[0]
+    def _bucket(self):
+        """Return the Bucket of the scene's facets at the tracked pose."""
+        bk = bucket_mod.Bucket(self.cfg["bucket"], self.facets, self.pose[:2], self.pose[2])
+        bk.start_x = self.start[0]
         return bk
 
     # -- checkpoints -------------------------------------------------------------------------
@@ -174,7 +173,6 @@ class FillRun:
     def run(self, resume=False):
         """Drag the bucket over the distance (plus the last PDR step); write records; return meta."""
         from yade import O
-        from .runtime import yade_version
         run, mo = self.cfg["run"], self.cfg["motion"]
         t_wall = time.time()
         if resume:
@@ -197,7 +195,7 @@ class FillRun:
         pdr_n = int(round(run["pdr_step_m"] / ds))
         ke_limit = 1e3 * len(self.grain_ids) * packing.disc_mass(self.mat, packing.radius_range(self.mat)[1]) * \
             (mo["speed_m_s"] ** 2 + 9.81 * self.mat["particles"]["d_mean_m"])
-        bk = self._bucket(O)
+        bk = self._bucket()
         if isinstance(self.motion, motion.FreeVertical):
             self.motion.attach(O, bk) if not resume else self._reattach(O, bk)
         last_ckpt_wall, last_print, t_loop, k0 = time.time(), 0.0, time.time(), self.k

@@ -1,7 +1,7 @@
 """What a fill run records: the force row, particle snapshots and the particle displacement ratio."""
 import numpy as np
 
-from . import RIG_WIDTH_M, bucket as bucket_mod, packing
+from . import RIG_WIDTH_M, bucket as bucket_mod
 
 FORCE_COLUMNS = ["disp_mm", "time_s", "draft_N", "vertical_N", "draft_N_per_m", "bucket_x_mm", "bucket_y_mm",
                  "bucket_rot_deg", "fill_mass_kg", "fill_volume_m3", "kinetic_J", "dt_s", "steps", "wall_s"]

@@ -1,0 +1,69 @@
+"""Speed against accuracy of the drag speed (benchmark, not a test): runs the quick preset at
+several drag speeds and seeds, then charts the windowed mean draft against wall time.
+
+  /usr/bin/python3 benchmarks/speed_accuracy.py [--speeds 10 50 200] [--seeds 1 2 3] [--out DIR]
+
+The rig drags at 10 mm/s; the slowest speed is the reference. Complete runs in --out are
+reused. Writes speed_accuracy.csv and speed_accuracy.png to --out.
+"""
+import argparse
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from postproc.records import IncompleteRecord, load_fill, windowed_mean  # noqa: E402
+
+WINDOW_MM = (90, 150)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--speeds", type=float, nargs="+", default=[10, 25, 50, 100, 200])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--preset", default="quick")
+    ap.add_argument("--out", default=str(ROOT / "runs" / "speed_accuracy"))
+    args = ap.parse_args()
+    out = Path(args.out)
+    rows = []
+    for v in args.speeds:
+        for s in args.seeds:
+            run = out / f"{args.preset}-v{v:g}-s{s}"
+            try:
+                load_fill(run)
+            except IncompleteRecord:
+                subprocess.run(["/usr/bin/python3", str(ROOT / "studies/fill.py"), "--preset", args.preset,
+                                "--speed", str(v), "--seed", str(s), "--out", str(run), "--force", "--no-figures"],
+                               check=True, capture_output=True)
+            meta, force = load_fill(run)
+            rows.append(dict(speed_mm_s=v, seed=s, wall_s=meta["wall_s"], particles=meta["particles"],
+                             draft_N=windowed_mean(force, "draft_N", *WINDOW_MM),
+                             fill_mass_kg=float(force.fill_mass_kg.iloc[-1])))
+            print(rows[-1], flush=True)
+    df = pd.DataFrame(rows)
+    df.to_csv(out / "speed_accuracy.csv", index=False)
+    g = df.groupby("speed_mm_s").agg(draft=("draft_N", "mean"), sd=("draft_N", "std"), wall=("wall_s", "mean"))
+    ref = g.draft.iloc[0]
+    g["error_vs_slowest_pct"] = 100 * (g.draft / ref - 1)
+    print(g.round(2).to_string())
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.errorbar(g.wall, g.draft, yerr=g.sd, fmt="o-", capsize=3)
+    for v, r in g.iterrows():
+        ax.annotate(f"{v:g} mm/s", (r.wall, r.draft), textcoords="offset points", xytext=(5, 5), fontsize=8)
+    ax.set_xscale("log")
+    ax.set_xlabel("wall time per run (s)")
+    ax.set_ylabel(f"mean draft {WINDOW_MM[0]}-{WINDOW_MM[1]} mm (N, 200 mm width)")
+    ax.set_title(f"{args.preset} preset: drag speed, {len(args.seeds)} seeds (mean +- sd)")
+    ax.grid(alpha=0.3)
+    fig.savefig(out / "speed_accuracy.png", dpi=120, bbox_inches="tight")
+
+
+if __name__ == "__main__":
+    main()
