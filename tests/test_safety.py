@@ -2,8 +2,10 @@
 import subprocess
 import time
 
+import pytest
+
 from yade_scripts.runtime import listening_sockets
-from tests.conftest import ROOT
+from tests.conftest import PY, ROOT
 
 
 def poll_sockets(cmd, cwd, ready_text, timeout=300):
@@ -26,9 +28,10 @@ def poll_sockets(cmd, cwd, ready_text, timeout=300):
     return seen, polls, "".join(out) + (rest or ""), proc.returncode
 
 
-def test_fill_under_the_launcher_owns_no_listening_socket(tmp_path):
-    cmd = ["yade", "-n", "-x", str(ROOT / "studies/fill.py"), "--preset", "quick", "--distance", "60",
-           "--out", str(tmp_path / "run"), "--no-figures"]
+@pytest.mark.parametrize("launcher", [["yade", "-n", "-x"], [PY]], ids=["yade-launcher", "plain-python"])
+def test_fill_owns_no_listening_socket(tmp_path, launcher):
+    cmd = launcher + [str(ROOT / "studies/fill.py"), "--preset", "quick", "--distance", "60",
+                      "--out", str(tmp_path / "run"), "--no-figures"]
     seen, polls, out, rc = poll_sockets(cmd, tmp_path, "bed:")
     assert rc == 0, out[-2000:]
     assert polls >= 3, "the run ended before the sockets could be checked"
