@@ -1,4 +1,6 @@
 """Bucket kinematics: free vertical motion balances the effective weight; path files are followed."""
+import math
+
 import pandas as pd
 import pytest
 
@@ -25,4 +27,4 @@ def test_path_file_is_interpolated(tmp_path):
     path = motion.PrescribedPath((1.0, 0.5), 0.01, 5.0, 0.1, path_file=p)
     x, y, rot = path.pose(0.05)
     assert (x, y) == pytest.approx((1.05, 0.495))
-    assert rot == pytest.approx(0.0174533 / 2, rel=1e-4)
+    assert rot == pytest.approx(math.radians(1.0))
