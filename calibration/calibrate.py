@@ -225,8 +225,8 @@ class Driver:
         return out.root if hasattr(out, "root") else out.x
 
 
-def verdict(family, achieved, rolling):
-    """Return the list of targets missed, each as one sentence."""
+def verdict(achieved, rolling):
+    """Return the list of targets missed, each as one sentence (dilatancy only for the rolling family)."""
     missed = []
     if abs(achieved["phi_deg"] - TARGETS["phi_deg"]) > 1.0:
         missed.append(f"phi {achieved['phi_deg']:.1f} deg is outside 26 +- 1 deg")
@@ -234,9 +234,8 @@ def verdict(family, achieved, rolling):
         missed.append(f"E {achieved['E_Pa'] / 1e6:.2f} MPa is outside 2.76 MPa +- 5 %")
     if abs(achieved["bulk_density_kg_m3"] / TARGETS["bulk_density_kg_m3"] - 1) > 0.02:
         missed.append(f"bulk density {achieved['bulk_density_kg_m3']:.0f} kg/m3 is outside 778 +- 2 %")
-    if abs(achieved["psi_deg"] - TARGETS["psi_deg"]) > 2.0:
-        missed.append(f"dilatancy {achieved['psi_deg']:.1f} deg is outside 2 +- 2 deg"
-                      + ("" if rolling else " (not a target of this family)"))
+    if rolling and abs(achieved["psi_deg"] - TARGETS["psi_deg"]) > 2.0:
+        missed.append(f"dilatancy {achieved['psi_deg']:.1f} deg is outside 2 +- 2 deg")
     return missed
 
 
@@ -246,7 +245,8 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=2, help="concurrent single-thread simulations (default 2)")
     ap.add_argument("--seed", type=int, default=1, help="packing seed of every test")
     ap.add_argument("--workdir", default=str(HERE / "runs"), help="folder of the runs (resumable)")
-    ap.add_argument("--materials", default=str(HERE / "materials"), help="folder of the material files")
+    ap.add_argument("--seeds", default=str(HERE / "seeds"), help="folder of the starting materials")
+    ap.add_argument("--materials", default=str(HERE / "materials"), help="folder the calibrated files go to")
     ap.add_argument("--quick", action="store_true", help="tiny calibration (small boxes, 2 stresses) for tests")
     args = ap.parse_args(sys.argv[1:] if argv is None else argv)
     validate.choice("--family", args.family, ("no-rolling", "rolling", "both"))
@@ -254,20 +254,23 @@ def main(argv=None):
     validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
     families = ["no-rolling", "rolling"] if args.family == "both" else [args.family]
     paths = {f: Path(args.materials) / f"corn-{f}.toml" for f in families}
-    bases = {f: materials.load(paths[f]) for f in families}
+    bases = {f: materials.load(Path(args.seeds) / f"corn-{f}.toml") for f in families}
     for fam in families:
         t0 = time.time()
         drv = Driver(fam, bases[fam], args.workdir, args.jobs, args.seed, args.quick)
         final, achieved = drv.calibrate()
         rolling = bool(final["rolling"]["enabled"])
-        missed = verdict(fam, achieved, rolling)
+        missed = verdict(achieved, rolling)
+        note = "" if rolling else (f" (not fitted in this family: dilatancy {achieved['psi_deg']:.1f} deg and residual "
+                                   f"{achieved['phi_residual_deg']:.1f} deg against the corn's 2 deg and ~26 deg)")
         final["calibration"] = {
-            "status": "calibrated" if not missed else "closest reachable: " + "; ".join(missed),
+            "status": ("calibrated" if not missed else "closest reachable: " + "; ".join(missed)) + note,
             "targets": {k: TARGETS[k] for k in ("phi_deg", "E_Pa", "M_Pa", "bulk_density_kg_m3")}
             | ({"psi_deg": TARGETS["psi_deg"]} if rolling else {}),
             "targets_source": SOURCE,
             "normal_stresses_Pa": drv.stresses,
-            "method": "calibration/calibrate.py: oedometer (M, bulk density), direct shear (Mohr-Coulomb of peaks)",
+            "method": "calibration/calibrate.py from calibration/seeds/: oedometer (M, bulk density; 3 seeds), "
+                      "direct shear (Mohr-Coulomb of peaks through the origin; 1 seed)",
             "date": datetime.date.today().isoformat(), "seed": args.seed,
             "simulations_run": drv.runs_done, "simulations_reused": drv.runs_reused,
             "wall_s": round(time.time() - t0, 1), "git_revision": records.git_revision(),

@@ -7,11 +7,12 @@ from tests.conftest import ROOT, run_script
 
 
 def test_tiny_calibration_writes_material_and_resumes(tmp_path):
-    mats = tmp_path / "materials"
+    seeds, mats = tmp_path / "seeds", tmp_path / "materials"
+    seeds.mkdir()
     mats.mkdir()
-    shutil.copy(ROOT / "tests/reference/quick-material.toml", mats / "corn-no-rolling.toml")
-    args = [ROOT / "calibration/calibrate.py", "--quick", "--family", "no-rolling", "--materials", mats,
-            "--workdir", tmp_path / "runs"]
+    shutil.copy(ROOT / "tests/reference/quick-material.toml", seeds / "corn-no-rolling.toml")
+    args = [ROOT / "calibration/calibrate.py", "--quick", "--family", "no-rolling", "--seeds", seeds,
+            "--materials", mats, "--workdir", tmp_path / "runs"]
     first = run_script(args, tmp_path, timeout=900)
     assert first.returncode == 0, first.stderr[-2000:]
     mat = tomllib.loads((mats / "corn-no-rolling.toml").read_text())
@@ -22,8 +23,6 @@ def test_tiny_calibration_writes_material_and_resumes(tmp_path):
     assert cal["normal_stresses_Pa"] == [1000.0, 4000.0]
     assert cal["targets"]["phi_deg"] == 26.0
     assert 0.01 <= mat["contact"]["friction"] <= 1.0 and mat["contact"]["kn_N_m"] > 0
-    # the driver starts from the written file: restore the seed to repeat the same calibration
-    shutil.copy(ROOT / "tests/reference/quick-material.toml", mats / "corn-no-rolling.toml")
     second = run_script(args, tmp_path, timeout=900)
     assert second.returncode == 0, second.stderr[-2000:]
     again = tomllib.loads((mats / "corn-no-rolling.toml").read_text())
