@@ -190,7 +190,7 @@ class Driver:
                     raise Converged(x)
                 return res
             x = self.solve(lambda: optimize.least_squares(shear_residuals, x0=[mu, eta], bounds=([0.01, 0.005], [1.0, 0.5]),
-                                                          diff_step=0.15, max_nfev=12 if not self.quick else 3))
+                                                          diff_step=0.3, max_nfev=15 if not self.quick else 3))
             mu, eta = float(x[0]), float(x[1])
 
         # 3. density and stiffness again: the friction changes how densely the grains deposit
