@@ -213,7 +213,7 @@ class Driver:
                         M_Pa=oed["constrained_modulus_Pa"],
                         E_Pa=oed["constrained_modulus_Pa"] * TARGETS["E_Pa"] / TARGETS["M_Pa"], K0=oed["K0"],
                         bulk_density_kg_m3=oed["bulk_density_kg_m3"])
-        self.log("final", final, **{k: v for k, v in achieved.items()})
+        self.log("final", final, folder=s["folder"], **achieved)
         return final, achieved
 
     def solve(self, call):

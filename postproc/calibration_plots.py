@@ -26,9 +26,13 @@ TARGET_PHI, TARGET_M = 26.0, 3.07e6
 
 
 def final_folder(family_dir):
-    """Return the folder of the final trial (last 'final' row of history.csv)."""
+    """Return the folder of the final trial (last 'final' row of history.csv, or the last trial
+    with its parameters) and the history."""
     hist = pd.read_csv(Path(family_dir) / "history.csv")
-    return Path(family_dir).parent / hist[hist.step == "final"].folder.dropna().iloc[-1], hist
+    fin = hist[hist.step == "final"].iloc[-1]
+    same = hist[(hist.kn_N_m == fin.kn_N_m) & (hist.friction == fin.friction) & (hist.eta_roll == fin.eta_roll)
+                & (hist.density_kg_m3 == fin.density_kg_m3)]
+    return Path(family_dir).parent / same.folder.dropna().iloc[-1], hist
 
 
 def main(argv=None):
