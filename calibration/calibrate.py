@@ -48,8 +48,9 @@ TOL = {"M_rel": 0.03, "rho_rel": 0.01, "phi_deg": 0.5, "psi_deg": 1.0}
 
 
 CODE_HASH = hashlib.sha256(b"".join(
-    p.read_bytes() for p in sorted([*HERE.glob("*.py"), *(HERE.parent / "yade_scripts").glob("*.py")])
-    if p.name != "calibrate.py")).hexdigest()
+    p.read_bytes() for p in [HERE / "direct_shear.py", HERE / "oedometer.py", HERE / "common.py"]
+    + [HERE.parent / "yade_scripts" / f"{m}.py" for m in ("apparatus", "engines", "materials", "packing")])).hexdigest()
+"""The code a calibration run depends on: a run made by other code is never reused."""
 OEDOMETER_SEEDS = 3
 """The modulus of one 206-grain cell scatters by up to 15 % with the deposit (a density change
 of 2 % moved M from 3.10 to 2.62 MPa): M and bulk density are means over 3 seeds."""
