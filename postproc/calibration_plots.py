@@ -10,6 +10,7 @@ import argparse
 import json
 import math
 import sys
+import tomllib
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -30,9 +31,15 @@ def final_folder(family_dir):
     with its parameters) and the history."""
     hist = pd.read_csv(Path(family_dir) / "history.csv")
     fin = hist[hist.step == "final"].iloc[-1]
-    same = hist[(hist.kn_N_m == fin.kn_N_m) & (hist.friction == fin.friction) & (hist.eta_roll == fin.eta_roll)
-                & (hist.density_kg_m3 == fin.density_kg_m3)]
-    return Path(family_dir).parent / same.folder.dropna().iloc[-1], hist
+    if isinstance(fin.get("folder"), str):
+        return Path(family_dir).parent / fin.folder, hist
+    for mat_file in Path(family_dir).glob("*/material.toml"):  # histories written before the folder was logged
+        m = tomllib.loads(mat_file.read_text())
+        if (m["contact"]["kn_N_m"], m["contact"]["friction"], m["rolling"]["eta_roll"],
+                m["particles"]["density_kg_m3"]) == (fin.kn_N_m, fin.friction, fin.eta_roll, fin.density_kg_m3) \
+                and any(mat_file.parent.glob("shear_*Pa")):
+            return mat_file.parent, hist
+    raise FileNotFoundError(f"no run folder with the final parameters in {family_dir}")
 
 
 def main(argv=None):
