@@ -35,9 +35,10 @@ def final_folder(family_dir):
         return Path(family_dir).parent / fin.folder, hist
     for mat_file in Path(family_dir).glob("*/material.toml"):  # histories written before the folder was logged
         m = tomllib.loads(mat_file.read_text())
-        if (m["contact"]["kn_N_m"], m["contact"]["friction"], m["rolling"]["eta_roll"],
-                m["particles"]["density_kg_m3"]) == (fin.kn_N_m, fin.friction, fin.eta_roll, fin.density_kg_m3) \
-                and any(mat_file.parent.glob("shear_*Pa")):
+        values = (m["contact"]["kn_N_m"], m["contact"]["friction"], m["rolling"]["eta_roll"],
+                  m["particles"]["density_kg_m3"])
+        if np.allclose(values, (fin.kn_N_m, fin.friction, fin.eta_roll, fin.density_kg_m3), rtol=1e-12, atol=0) \
+                and any(mat_file.parent.glob("shear_*Pa")):  # CSV floats are parsed to within an ulp
             return mat_file.parent, hist
     raise FileNotFoundError(f"no run folder with the final parameters in {family_dir}")
 
