@@ -3,6 +3,7 @@
 Runs the preset (default: studies/presets/default.toml) and writes the records contract
 (meta.json, force.csv, snap_/pdr_ CSVs, stress CSV, PNGs) to --out.
 """
+import json
 import os
 import sys
 
@@ -43,8 +44,8 @@ def main(argv=None):
     cfg = fill.load_config(args.preset, args.material, over)
     out = records.prepare_out_dir(args.out or os.path.join("runs", f"fill-{args.preset}"), args.force, args.resume)
     if args.resume:
-        saved = records.json.loads((out / "meta.json").read_text())["parameters"]
-        if saved != records.json.loads(records.json.dumps(cfg, default=str)):
+        saved = json.loads((out / "meta.json").read_text())["parameters"]
+        if saved != json.loads(json.dumps(cfg, default=str)):
             raise InputError(f"--resume: options differ from the run in {str(out)!r}")
     meta = fill.FillRun(cfg, out).run(resume=args.resume)
     if not args.no_figures:

@@ -196,8 +196,10 @@ class FillRun:
         ke_limit = 1e3 * len(self.grain_ids) * packing.disc_mass(self.mat, packing.radius_range(self.mat)[1]) * \
             (mo["speed_m_s"] ** 2 + 9.81 * self.mat["particles"]["d_mean_m"])
         bk = self._bucket()
-        if isinstance(self.motion, motion.FreeVertical):
-            self.motion.attach(O, bk) if not resume else self._reattach(O, bk)
+        if isinstance(self.motion, motion.FreeVertical) and not resume:
+            self.motion.attach(O, bk)
+        elif isinstance(self.motion, motion.FreeVertical):
+            self._reattach(O, bk)
         last_ckpt_wall, last_print, t_loop, k0 = time.time(), 0.0, time.time(), self.k
         if not resume:
             self._marks(O, bk, 0, every_snap, pdr_n)
