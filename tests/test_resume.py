@@ -10,18 +10,21 @@ import subprocess
 import time
 
 import pandas as pd
+import pytest
 
 from tests.conftest import PY, ROOT, run_script, script_env
 
 ARGS = [ROOT / "studies/fill.py", "--preset", "quick", "--no-figures"]
 
 
-def test_kill_and_resume_gives_the_same_force_record(tmp_path):
-    ref = run_script(ARGS + ["--out", tmp_path / "ref"], tmp_path)
+@pytest.mark.parametrize("mode", ["path", "free"])
+def test_kill_and_resume_gives_the_same_force_record(tmp_path, mode):
+    args = ARGS + ["--mode", mode]
+    ref = run_script(args + ["--out", tmp_path / "ref"], tmp_path)
     assert ref.returncode == 0, ref.stderr[-2000:]
     seed = random.randrange(10**6)
     delay = random.Random(seed).uniform(0.0, 2.0)
-    proc = subprocess.Popen([PY] + [str(a) for a in ARGS] + ["--out", str(tmp_path / "cut")], cwd=tmp_path,
+    proc = subprocess.Popen([PY] + [str(a) for a in args] + ["--out", str(tmp_path / "cut")], cwd=tmp_path,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             env=script_env(tmp_path))
     ckpt = tmp_path / "cut" / "checkpoint.json"
@@ -33,7 +36,7 @@ def test_kill_and_resume_gives_the_same_force_record(tmp_path):
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert not (tmp_path / "cut" / "meta.json").read_text().count('"complete": true')
-    res = run_script(ARGS + ["--out", tmp_path / "cut", "--resume"], tmp_path)
+    res = run_script(args + ["--out", tmp_path / "cut", "--resume"], tmp_path)
     assert res.returncode == 0, res.stderr[-2000:]
     a = pd.read_csv(tmp_path / "ref" / "force.csv").drop(columns="wall_s")
     b = pd.read_csv(tmp_path / "cut" / "force.csv").drop(columns="wall_s")
