@@ -23,7 +23,7 @@ def test_kill_and_resume_gives_the_same_force_record(tmp_path, mode):
     ref = run_script(args + ["--out", tmp_path / "ref"], tmp_path)
     assert ref.returncode == 0, ref.stderr[-2000:]
     seed = random.randrange(10**6)
-    delay = random.Random(seed).uniform(0.0, 2.0)
+    delay = random.Random(seed).uniform(0.0, 0.8)  # the quick fill has about 2 s left after its first checkpoint
     proc = subprocess.Popen([PY] + [str(a) for a in args] + ["--out", str(tmp_path / "cut")], cwd=tmp_path,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             env=script_env(tmp_path))
