@@ -6,7 +6,7 @@ import pytest
 
 from tests.conftest import ROOT, run_script
 
-GOOD = (ROOT / "calibration/materials/corn-no-rolling.toml").read_text()
+GOOD = (ROOT / "tests/reference/quick-material.toml").read_text()  # frozen: the calibrated files change
 FILL = ROOT / "studies/fill.py"
 SHEAR = ROOT / "calibration/direct_shear.py"
 OEDO = ROOT / "calibration/oedometer.py"
