@@ -49,8 +49,9 @@ def plot_force(folder, ax=None, label=None):
     return fig
 
 
-def plot_map(folder, kind, d_mm, ax=None):
-    """Plot a PDR map ('pdr') or a velocity snapshot ('snap') at d_mm with the bucket; return the figure."""
+def plot_map(folder, kind, d_mm, ax=None, zoom=True):
+    """Plot a PDR map ('pdr') or a velocity snapshot ('snap') at d_mm with the bucket (zoomed on
+    the bucket and the zone ahead of it unless zoom=False); return the figure."""
     folder = Path(folder)
     meta, force = load_fill(folder)
     df = pd.read_csv(folder / f"{kind}_{d_mm}mm.csv")
@@ -63,6 +64,9 @@ def plot_map(folder, kind, d_mm, ax=None):
         _discs(ax, df, np.hypot(df.vx_m_s, df.vy_m_s), "magma", 0, None, "speed (m/s)")
     pts = _bucket_outline(meta, force, d_mm)
     ax.plot(pts[:, 0], pts[:, 1], "r-", lw=2)
+    if zoom:  # the bucket and the flow zone ahead of it
+        ax.set_xlim(pts[:, 0].min() - 100, pts[:, 0].max() + 450)
+        ax.set_ylim(max(0.0, pts[:, 1].min() - 200), pts[:, 1].max() + 30)
     ax.set_title(f"{meta['parameters']['material']['name']}: {kind.upper()} at {d_mm} mm")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
