@@ -64,3 +64,16 @@ def test_records_contract(quick_run):
         assert c in cols
     assert list(pd.read_csv(quick_run / "pdr_100mm.csv").columns) == ["x_mm", "y_mm", "r_mm", "pdr"]
     assert {"x_mm", "y_mm", "r_mm"} <= set(pd.read_csv(quick_run / "snap_100mm.csv").columns)
+
+
+def test_figures_and_comparison_from_records(quick_run, tmp_path):
+    """Post-processing reads only records: the run's figures and a comparison report are made."""
+    import subprocess
+    from postproc.fill_plots import write_figures
+    paths = write_figures(quick_run)
+    assert (quick_run / "force.png") in paths and (quick_run / "pdr_100mm.png") in paths
+    res = subprocess.run(["/usr/bin/python3", "postproc/compare.py", str(quick_run), str(quick_run), "--out",
+                          str(tmp_path / "cmp")], capture_output=True, text=True, cwd=REFERENCE.parents[2])
+    assert res.returncode == 0, res.stderr[-2000:]
+    for name in ("report.md", "draft_and_fill.png", "pdr_maps.png", "free_surface.png", "bucket_stress.png"):
+        assert (tmp_path / "cmp" / name).exists()
