@@ -30,7 +30,7 @@ SECTIONS = {
     "bucket": set(bucket_mod.DEFAULTS),
     "motion": {"mode", "speed_m_s", "start_x_m", "engage_m", "dig_angle_deg", "max_depth_m",
                "effective_weight_N", "bucket_mass_kg", "path_file"},
-    "run": {"distance_m", "sample_m", "snapshot_every_m", "pdr_step_m", "checkpoint_every_m", "checkpoint_wall_s"},
+    "run": {"distance_m", "sample_m", "snapshot_every_m", "pdr_step_m", "checkpoint_every_m"},
 }
 
 
@@ -85,7 +85,6 @@ def check_config(cfg):
     v.number("run.snapshot_every_m", run["snapshot_every_m"], lo=run["sample_m"])
     v.number("run.pdr_step_m", run["pdr_step_m"], lo=run["sample_m"], hi=0.05)
     v.number("run.checkpoint_every_m", run["checkpoint_every_m"], lo=run["sample_m"])
-    v.number("run.checkpoint_wall_s", run["checkpoint_wall_s"], lo=1)
     if mo.get("path_file"):
         motion.read_path(mo["path_file"])
     return cfg
@@ -200,7 +199,7 @@ class FillRun:
             self.motion.attach(O, bk)
         elif isinstance(self.motion, motion.FreeVertical):
             self._reattach(O, bk)
-        last_ckpt_wall, last_print, t_loop, k0 = time.time(), 0.0, time.time(), self.k
+        last_print, t_loop, k0 = 0.0, time.time(), self.k
         if not resume:
             self._marks(O, bk, 0, every_snap, pdr_n)
         while self.k < n_total:
@@ -222,11 +221,12 @@ class FillRun:
                 eta = (time.time() - t_loop) * (n_total - self.k) / max(self.k - k0, 1)
                 self.log(f"fill: {100 * frac:5.1f} % ({self.k * ds * 1e3:.0f}/{n_total * ds * 1e3:.0f} mm) "
                          f"draft {self.rows[-1][2]:7.1f} N  fill {self.rows[-1][8]:.2f} kg  ETA {eta:.0f} s")
-            if self.k % every_ckpt == 0 or time.time() - last_ckpt_wall > run["checkpoint_wall_s"]:
+            # by displacement only: a checkpoint reloads the scene (see checkpoint), so a wall-clock
+            # trigger would make the trajectory depend on the machine's load
+            if self.k % every_ckpt == 0:
                 self.checkpoint(O, self.wall_before + time.time() - t_wall)
                 if isinstance(self.motion, motion.FreeVertical):
                     self._reattach(O, bk)
-                last_ckpt_wall = time.time()
         wall = self.wall_before + time.time() - t_wall
         records.write_csv(self.out / "force.csv", recorders.FORCE_COLUMNS, self.rows)
         s, sn, st = bk.surface_stresses(O, 0.02, self.t)
