@@ -38,9 +38,9 @@ def main(argv=None):
     from yade_scripts.validate import InputError
     over = {"bed": {"seed": args.seed}, "run": {}, "motion": {"mode": args.mode, "path_file": args.path}}
     if args.distance is not None:
-        over["run"]["distance_m"] = validate.number("--distance", args.distance, lo=0, lo_open=True) / 1e3
+        over["run"]["distance_m"] = args.distance / 1e3  # range checked in fill.check_config
     if args.speed is not None:
-        over["motion"]["speed_m_s"] = validate.number("--speed", args.speed, lo=0, lo_open=True) / 1e3
+        over["motion"]["speed_m_s"] = args.speed / 1e3
     cfg = fill.load_config(args.preset, args.material, over)
     out = records.prepare_out_dir(args.out or os.path.join("runs", f"fill-{args.preset}"), args.force, args.resume)
     if args.resume:

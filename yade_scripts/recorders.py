@@ -24,7 +24,9 @@ def force_row(O, bucket, ids, d, t, bulk_density, wall_s):
     from yade import utils
     scale = RIG_WIDTH_M / t
     fx, fy = bucket.force(O)
-    pos, _, _, mass = grain_arrays(O, ids)
+    bodies = [O.bodies[i] for i in ids]
+    pos = np.array([(b.state.pos[0], b.state.pos[1]) for b in bodies])
+    mass = np.array([b.state.mass for b in bodies])
     fill = float(mass[bucket_mod.inside(bucket.polygon(), pos)].sum()) * scale
     return [d * 1e3, O.time, -fx * scale, fy * scale, -fx / t, bucket.tip[0] * 1e3, bucket.tip[1] * 1e3,
             np.degrees(bucket.rot), fill, fill / bulk_density, utils.kineticEnergy() * scale, O.dt, O.iter,
