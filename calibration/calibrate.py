@@ -8,7 +8,7 @@ modulus 3.07 MPa (E 2.76 MPa, nu 0.2), bulk density 778 kg/m3, and for the rolli
 the dilatancy angle 2 deg. Steps, each with scipy and a stated tolerance:
   1. density and stiffness from the oedometer: rho_p scaled by 778 / measured bulk density,
      kn by scipy.optimize.root_scalar (secant on log kn) until |M / M_t - 1| < 3 %;
-  2. no rolling: particle friction by root_scalar (brentq on [0.01, 1.0]) until
+  2. no rolling: particle friction by root_scalar (brentq on [0.1, 1.0]) until
      |phi - 26| < 0.5 deg; rolling: friction and rolling coefficient by
      scipy.optimize.least_squares on ((phi - 26) / 0.5 deg, (psi - 2) / 1 deg), bounded;
   3. density and stiffness re-checked at the final friction (it changes the deposit's
@@ -34,7 +34,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 from yade_scripts import materials, records, validate  # noqa: E402
-from yade_scripts.apparatus import mohr_coulomb  # noqa: E402  (numpy only at call time)
+from yade_scripts.apparatus import mohr_coulomb, read_shear_curve, shear_features  # noqa: E402  (no YADE)
 
 PY = "/usr/bin/python3"
 TARGETS = {"phi_deg": 26.0, "E_Pa": 2.76e6, "nu": 0.2, "psi_deg": 2.0, "bulk_density_kg_m3": 778.0}
@@ -51,6 +51,10 @@ CODE_HASH = hashlib.sha256(b"".join(
     p.read_bytes() for p in [HERE / "direct_shear.py", HERE / "oedometer.py", HERE / "common.py"]
     + [HERE.parent / "yade_scripts" / f"{m}.py" for m in ("apparatus", "engines", "materials", "packing")])).hexdigest()
 """The code a calibration run depends on: a run made by other code is never reused."""
+SHEAR_SEEDS = 2
+"""Each normal stress is sheared with 2 seeds and the peak is read off their mean curve (the
+mean of each curve's maximum is biased high). One 400 mm box at 2 kPa scatters by +-0.7 deg in
+peak angle (4 seeds: 16.3-17.6 deg); the fit pools 3 stresses x 2 seeds."""
 OEDOMETER_SEEDS = 3
 """The modulus of one 206-grain cell scatters by up to 15 % with the deposit (a density change
 of 2 % moved M from 3.10 to 2.62 MPa): M and bulk density are means over 3 seeds."""
@@ -123,13 +127,17 @@ class Driver:
         return mean
 
     def shear(self, mat):
+        """Return the Mohr-Coulomb angles and dilatancy of the seed-mean shear curves at every normal stress."""
         d = self.folder(mat)
-        metas = self.run([("direct_shear.py", d, ["--normal-stress", str(s)] + self.box_args(), f"shear_{s:.0f}Pa")
-                          for s in self.stresses])
-        peak = mohr_coulomb([m["peak_normal_stress_Pa"] for m in metas], [m["peak_shear_stress_Pa"] for m in metas])
-        res = mohr_coulomb([m["residual_normal_stress_Pa"] for m in metas],
-                           [m["residual_shear_stress_Pa"] for m in metas])
-        psi = sum(m["dilatancy_deg"] for m in metas) / len(metas)
+        seeds = range(self.seed, self.seed + (1 if self.quick else SHEAR_SEEDS))
+        names = {(s, k): f"shear_{s:.0f}Pa_seed{k}" for s in self.stresses for k in seeds}
+        metas = self.run([("direct_shear.py", d, ["--normal-stress", str(s), "--seed", str(k)] + self.box_args(), n)
+                          for (s, k), n in names.items()])
+        shift = metas[0]["max_shift_mm"]
+        feats = [shear_features([read_shear_curve(d / names[s, k]) for k in seeds], shift) for s in self.stresses]
+        peak = mohr_coulomb([f["peak_normal_stress_Pa"] for f in feats], [f["peak_shear_stress_Pa"] for f in feats])
+        res = mohr_coulomb([f["residual_normal_stress_Pa"] for f in feats], [f["residual_shear_stress_Pa"] for f in feats])
+        psi = sum(f["dilatancy_deg"] for f in feats) / len(feats)
         # cohesionless corn (c = 0 measured): the angle is fitted through the origin; the free
         # line's angle and intercept are reported next to it
         return dict(phi_deg=peak[2], phi_free_fit_deg=peak[0], cohesion_free_fit_Pa=peak[1], phi_residual_deg=res[2],
@@ -176,7 +184,7 @@ class Driver:
                     raise Converged(m_)
                 return res
             try:
-                mu = self.solve(lambda: optimize.root_scalar(friction, bracket=(0.01, 1.0), method="brentq",
+                mu = self.solve(lambda: optimize.root_scalar(friction, bracket=(0.1, 1.0), method="brentq",
                                                              xtol=0.005, maxiter=10))
             except ValueError:  # no sign change: the target is out of reach in the bracket
                 best = min(self.history, key=lambda h: abs(h.get("phi_deg", 1e9) - TARGETS["phi_deg"]))
@@ -271,7 +279,8 @@ def main(argv=None):
             "targets_source": SOURCE,
             "normal_stresses_Pa": drv.stresses,
             "method": "calibration/calibrate.py from calibration/seeds/: oedometer (M, bulk density; 3 seeds), "
-                      "direct shear (Mohr-Coulomb of peaks through the origin; 1 seed)",
+                      "direct shear (Mohr-Coulomb through the origin of the peaks of "
+                      f"{1 if args.quick else SHEAR_SEEDS}-seed mean curves)",
             "date": datetime.date.today().isoformat(), "seed": args.seed,
             "simulations_run": drv.runs_done, "simulations_reused": drv.runs_reused,
             "wall_s": round(time.time() - t0, 1), "git_revision": records.git_revision(),

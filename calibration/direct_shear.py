@@ -3,12 +3,14 @@
   /usr/bin/python3 calibration/direct_shear.py --material FILE --normal-stress PA --out DIR [--seed N]
   yade-batch TABLE calibration/direct_shear.py       (columns named like the options)
 
-Box: inner length 200 mm (20 mean diameters, 16.7 maximum diameters) and height 100 mm
-(8.3 maximum diameters), above ASTM D3080's 10 and 6 maximum particle sizes. Grains are
+Box: inner length 400 mm (40 mean diameters, 33 maximum diameters) and height 200 mm
+(17 maximum diameters). ASTM D3080's 10 and 6 maximum particle sizes are not enough for
+discs: the peak angle of the same material fell from 22.7 to 16.9 to 15.1 deg in boxes of
+200, 300 and 400 mm (2 kPa, seed-mean curves; README "Calibration"). Grains are
 rained in under gravity and settled (the same functions as the bucket's bed), consolidated
 by the platen at the normal stress, then gravity is switched off so that the normal stress
 on the shear plane is the platen's. The lower half moves at 20 mm/s (inertial number about
-1e-3 at 2 kPa) to 40 mm (20 % of the length). Shear and normal stress are forces over the
+1e-3 at 2 kPa) to 40 mm (10 % of the length). Shear and normal stress are forces over the
 nominal area L x t; their ratio, which sets the friction angle, does not depend on the area.
 Writes shear.csv and meta.json (peak, residual, dilatancy angle).
 """
@@ -32,8 +34,8 @@ def options(argv=None):
     ap = common.parser(__doc__.splitlines()[0])
     ap.add_argument("--normal-stress", type=float, default=2000.0, help="normal stress in Pa (default 2000)")
     ap.add_argument("--rate", type=float, default=20.0, help="shear rate in mm/s (default 20)")
-    ap.add_argument("--box-length", type=float, default=200.0, help="inner box length in mm (default 200)")
-    ap.add_argument("--box-height", type=float, default=100.0, help="sample height in mm (default 100)")
+    ap.add_argument("--box-length", type=float, default=400.0, help="inner box length in mm (default 400)")
+    ap.add_argument("--box-height", type=float, default=200.0, help="sample height in mm (default 200)")
     ap.add_argument("--max-shift", type=float, default=40.0, help="shear displacement in mm (default 40)")
     args = common.parse(ap, argv)
     validate.number("--normal-stress", args.normal_stress, lo=50, hi=1e6)
@@ -45,24 +47,6 @@ def options(argv=None):
     validate.number("--box-height", args.box_height, lo=6 * d, hi=1000)
     validate.number("--max-shift", args.max_shift, lo=d, hi=0.5 * args.box_length)
     return args, mat
-
-
-def analyse(rows, max_shift_mm):
-    """Return peak and residual stresses, their ratios and the dilatancy angle at the peak."""
-    import numpy as np
-    a = np.array(rows)
-    u, tau, sig, v = a[:, 0], a[:, 1], a[:, 3], a[:, 4]
-    k = 5  # 1 mm moving mean: single contacts make the sampled stress spiky
-    ratio = np.convolve(tau, np.ones(k) / k, "same") / np.maximum(np.convolve(sig, np.ones(k) / k, "same"), 1e-9)
-    i = int(np.argmax(ratio[k:-k])) + k
-    win = (u >= u[i] - 2.5) & (u <= u[i] + 2.5)
-    psi = math.degrees(math.atan(np.polyfit(u[win], v[win], 1)[0]))
-    res = u >= 0.75 * max_shift_mm
-    return dict(peak_shear_stress_Pa=float(np.mean(tau[i - 2:i + 3])), peak_normal_stress_Pa=float(np.mean(sig[i - 2:i + 3])),
-                peak_ratio=float(ratio[i]), peak_disp_mm=float(u[i]),
-                residual_shear_stress_Pa=float(tau[res].mean()), residual_normal_stress_Pa=float(sig[res].mean()),
-                residual_ratio=float(tau[res].sum() / sig[res].sum()),
-                dilatancy_deg=psi, dilation_total_mm=float(v[-1]))
 
 
 def main(argv=None):
@@ -110,7 +94,8 @@ def main(argv=None):
                 max_shift_mm=args.max_shift, grains=len(box.grains), bulk_density_kg_m3=bulk,
                 servo_error_median=float(np.median(err)), servo_error_p95=float(np.percentile(err, 95)),
                 dt_s=O.dt, steps=O.iter, yade_version=runtime.yade_version(), git_revision=records.git_revision(),
-                **analyse(rows, args.max_shift), wall_s=time.time() - t_wall, complete=True)
+                **apparatus.shear_features([[(r[0], r[1], r[3], r[4]) for r in rows]], args.max_shift),
+                wall_s=time.time() - t_wall, complete=True)
     records.write_json(out / "meta.json", meta)
     print(f"direct shear {args.normal_stress:.0f} Pa: peak {meta['peak_shear_stress_Pa']:.0f} Pa "
           f"(phi {math.degrees(math.atan(meta['peak_ratio'])):.1f} deg), residual "

@@ -49,7 +49,8 @@ def test_frictionless_assembly_is_weak(tmp_path):
     """Frictionless discs: only a few degrees from interlocking and no dilatancy. Critical-state
     friction of frictionless assemblies is mu* ~ 0.1 (about 6 deg; Peyneau & Roux 2008, Phys.
     Rev. E 78, 011307, for spheres; 2D discs are similar). Residual below 10 deg here."""
-    meta, _ = shear(tmp_path, "frictionless", "--friction", "0", box=["--max-shift", "30"])
+    meta, _ = shear(tmp_path, "frictionless", "--friction", "0",
+                   box=["--box-length", "200", "--box-height", "100", "--max-shift", "30"])
     assert math.degrees(math.atan(meta["residual_ratio"])) < 10
     assert abs(meta["dilatancy_deg"]) < 3
 

@@ -52,13 +52,30 @@ def walls_force_x(O, ids):
     return sum(O.forces.f(i)[0] for i in ids)
 
 
+DEPOSIT_KN_N_M = 1.0e5
+"""Stiffness at which every sample is deposited, whatever the trial kn. A deposit's fabric
+changes chaotically with any parameter, and a small cell's modulus scatters by about +-12 %
+from fabric alone (measured: kn 8.0e4 / 8.5e4 N/m gave M 2.78 / 3.49 MPa). With the fabric
+fixed for a given friction and seed, M is proportional to kn, and a change of kn after the
+friction fit leaves the shear samples as they were (common random numbers)."""
+
+
 def new_scene(O, mat):
-    """Reset O and add the materials and standard engines; return (grain_id, steel_id)."""
+    """Reset O and add the materials (at the deposit stiffness) and standard engines; return (grain_id, steel_id)."""
     O.reset()
-    grain, steel = materials.add_to_scene(O, mat)
+    deposit = dict(mat, contact=dict(mat["contact"], kn_N_m=DEPOSIT_KN_N_M))
+    grain, steel = materials.add_to_scene(O, deposit)
     O.engines = engines.standard(mat, grain, steel)
-    O.dt = packing.stable_dt(mat)
+    O.dt = packing.stable_dt(deposit)
     return grain, steel
+
+
+def settle_deposit(O, mat, grains, log):
+    """Settle the grains at the deposit stiffness, then switch every stiffness to the material's kn."""
+    deposit = dict(mat, contact=dict(mat["contact"], kn_N_m=DEPOSIT_KN_N_M))
+    packing.settle(O, len(grains), deposit, log)
+    materials.scale_stiffness(O, mat["contact"]["kn_N_m"] / DEPOSIT_KN_N_M)
+    O.dt = packing.stable_dt(mat)
 
 
 def consolidate(O, platen, target_N, k_min, v_max, tol=0.02, hold_s=0.05, t_max_s=5.0, every=10):
@@ -96,7 +113,7 @@ class ShearBox:
         self.lower = packing.add_box_walls(O, steel, lower, t)
         self.upper = packing.add_box_walls(O, steel, upper, t)
         self.grains = packing.rain(O, mat, grain, 0.0, length, 0.0, 2 * h, seed)
-        packing.settle(O, len(self.grains), mat, log)
+        settle_deposit(O, mat, self.grains, log)
         y_top = max(O.bodies[i].state.pos[1] + O.bodies[i].shape.radius for i in self.grains)
         gap = 0.05 * w
         self.platen = Platen(O, steel, gap, length - gap, y_top, t, w)
@@ -112,13 +129,6 @@ class ShearBox:
             O.bodies[i].state.vel = (vx, 0, 0)
 
 
-DEPOSIT_KN_N_M = 1.0e5
-"""Stiffness at which the oedometer sample is deposited, whatever the trial kn: a deposit's
-fabric changes chaotically with kn, and the modulus of one small cell scatters by about
-+-12 % from fabric alone (measured: kn 8.0e4 / 8.5e4 N/m gave M 2.78 / 3.49 MPa). With the
-fabric fixed, M is proportional to kn and a root finder converges."""
-
-
 class Oedometer:
     """Rigid cell of inner length L, filled to height H, compressed by a top platen at a set speed.
     The sample is deposited with kn = DEPOSIT_KN_N_M, then switched to the material's kn."""
@@ -126,8 +136,7 @@ class Oedometer:
     def __init__(self, O, mat, length, height, seed, log=print, lattice=False):
         self.mat, self.L = mat, length
         self.t = t = materials.thickness(mat)
-        deposit = dict(mat, contact=dict(mat["contact"], kn_N_m=DEPOSIT_KN_N_M))
-        grain, steel = new_scene(O, deposit)
+        grain, steel = new_scene(O, mat)
         w = mat["particles"]["d_mean_m"]
         top = 6 * height
         self.bottom = packing.add_box_walls(O, steel, [(0.5 * length, -0.5 * w, 0.5 * length + w, 0.5 * w)], t)
@@ -139,9 +148,7 @@ class Oedometer:
                                                             for i in range(int(length / d)) for j in range(int(height / d))])
         else:
             self.grains = packing.rain(O, mat, grain, 0.0, length, 0.0, height, seed)
-        packing.settle(O, len(self.grains), deposit, log)
-        materials.scale_stiffness(O, mat["contact"]["kn_N_m"] / DEPOSIT_KN_N_M)
-        O.dt = packing.stable_dt(mat)
+        settle_deposit(O, mat, self.grains, log)
         y_top = max(O.bodies[i].state.pos[1] + O.bodies[i].shape.radius for i in self.grains)
         gap = 0.05 * w
         self.platen = Platen(O, steel, gap, length - gap, y_top, t, w)
@@ -153,6 +160,44 @@ class Oedometer:
         height = self.platen.bottom(O)
         lateral = 0.5 * (O.forces.f(self.sides[0])[0] * -1 + O.forces.f(self.sides[1])[0]) / (height * self.t)
         return top, bottom, lateral
+
+
+PEAK_SMOOTH_MM = 2.0
+"""The peak is the maximum of the 2 mm moving mean of tau / sigma: the maximum of a noisier
+curve is biased high (one 400 mm box at 2 kPa: 17.6 deg with 1 mm, 15.4 deg with 5 mm)."""
+
+
+def read_shear_curve(folder):
+    """Return the rows (u_mm, tau_Pa, sigma_Pa, v_mm) of a direct shear record folder's shear.csv."""
+    a = np.genfromtxt(f"{folder}/shear.csv", delimiter=",", names=True)
+    return np.column_stack([a["shear_disp_mm"], a["shear_stress_Pa"], a["normal_stress_Pa"], a["vertical_disp_mm"]])
+
+
+def shear_features(curves, max_shift_mm):
+    """Return peak, residual and dilatancy of the mean of shear curves (one per seed).
+
+    curves: arrays of rows (u_mm, tau_Pa, sigma_Pa, v_mm) sampled at the same displacements.
+    Peak: maximum of the PEAK_SMOOTH_MM moving mean of the seeds' mean tau / mean sigma (the
+    mean curve, not the mean of each curve's maximum, which is biased high); dilatancy: slope
+    of the mean vertical displacement within +-2.5 mm of the peak; residual: the last quarter.
+    """
+    n = min(len(c) for c in curves)
+    a = np.mean([np.asarray(c, float)[:n] for c in curves], axis=0)
+    u, tau, sig, v = a.T
+    k = max(1, int(round(PEAK_SMOOTH_MM / (u[1] - u[0]))))
+    box = np.ones(k) / k
+    ratio = np.convolve(tau, box, "same") / np.maximum(np.convolve(sig, box, "same"), 1e-9)
+    i = int(np.argmax(ratio[k:-k])) + k
+    win = (u >= u[i] - 2.5) & (u <= u[i] + 2.5)
+    res = u >= 0.75 * max_shift_mm
+    h = k // 2
+    return dict(peak_shear_stress_Pa=float(tau[i - h:i + h + 1].mean()),
+                peak_normal_stress_Pa=float(sig[i - h:i + h + 1].mean()),
+                peak_ratio=float(ratio[i]), peak_disp_mm=float(u[i]),
+                residual_shear_stress_Pa=float(tau[res].mean()), residual_normal_stress_Pa=float(sig[res].mean()),
+                residual_ratio=float(tau[res].sum() / sig[res].sum()),
+                dilatancy_deg=math.degrees(math.atan(np.polyfit(u[win], v[win], 1)[0])),
+                dilation_total_mm=float(v[-1]), seeds=len(curves))
 
 
 def mohr_coulomb(normal, shear):
