@@ -1,13 +1,13 @@
-"""Speed against accuracy of the drag speed (benchmark, not a test): runs the quick preset at
-several drag speeds and seeds, then charts the windowed mean draft against wall time.
+"""Speed against accuracy of the drag speed (benchmark, not a test): runs a preset at several
+drag speeds and seeds, then charts the windowed mean draft against wall time.
 
   /usr/bin/python3 benchmarks/speed_accuracy.py [--speeds 10 50 200] [--seeds 1 2 3] [--out DIR]
+  /usr/bin/python3 benchmarks/speed_accuracy.py --preset default --distance 100 --window 40 100 --seeds 1
 
-The rig drags at 10 mm/s; the slowest speed is the reference. Complete runs in --out are
-reused. Writes speed_accuracy.csv and speed_accuracy.png to --out.
+The rig drags at 10 mm/s; the slowest speed is the reference. Runs go two at a time and
+resume (studies/batch.py). Writes speed_accuracy-<preset>.csv and .png to --out.
 """
 import argparse
-import subprocess
 import sys
 from pathlib import Path
 
@@ -19,9 +19,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from postproc.records import IncompleteRecord, load_fill, windowed_mean  # noqa: E402
-
-WINDOW_MM = (90, 150)
+from postproc.records import load_fill, windowed_mean  # noqa: E402
+from studies import batch  # noqa: E402
 
 
 def main():
@@ -29,26 +28,24 @@ def main():
     ap.add_argument("--speeds", type=float, nargs="+", default=[10, 25, 50, 100, 200])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--preset", default="quick")
+    ap.add_argument("--distance", type=float, default=150, help="drag distance in mm (default 150)")
+    ap.add_argument("--window", type=float, nargs=2, default=[90, 150], help="draft window in mm (default 90 150)")
     ap.add_argument("--out", default=str(ROOT / "runs" / "speed_accuracy"))
     args = ap.parse_args()
     out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = {(v, s): out / f"{args.preset}-d{args.distance:g}-v{v:g}-s{s}" for s in args.seeds for v in args.speeds}
+    batch.fills({run: ["--preset", args.preset, "--distance", args.distance, "--speed", v, "--seed", s, "--no-figures"]
+                 for (v, s), run in jobs.items()})
     rows = []
-    for v in args.speeds:
-        for s in args.seeds:
-            run = out / f"{args.preset}-v{v:g}-s{s}"
-            try:
-                load_fill(run)
-            except IncompleteRecord:
-                subprocess.run(["/usr/bin/python3", str(ROOT / "studies/fill.py"), "--preset", args.preset,
-                                "--speed", str(v), "--seed", str(s), "--out", str(run), "--force", "--no-figures"],
-                               check=True, capture_output=True)
-            meta, force = load_fill(run)
-            rows.append(dict(speed_mm_s=v, seed=s, wall_s=meta["wall_s"], particles=meta["particles"],
-                             draft_N=windowed_mean(force, "draft_N", *WINDOW_MM),
-                             fill_mass_kg=float(force.fill_mass_kg.iloc[-1])))
-            print(rows[-1], flush=True)
-    df = pd.DataFrame(rows)
-    df.to_csv(out / "speed_accuracy.csv", index=False)
+    for (v, s), run in jobs.items():
+        meta, force = load_fill(run)
+        rows.append(dict(speed_mm_s=v, seed=s, wall_s=meta["wall_s"], particles=meta["particles"],
+                         draft_N=windowed_mean(force, "draft_N", *args.window),
+                         fill_mass_kg=float(force.fill_mass_kg.iloc[-1])))
+        print(rows[-1], flush=True)
+    df = pd.DataFrame(rows).sort_values(["speed_mm_s", "seed"])
+    df.to_csv(out / f"speed_accuracy-{args.preset}.csv", index=False)
     g = df.groupby("speed_mm_s").agg(draft=("draft_N", "mean"), sd=("draft_N", "std"), wall=("wall_s", "mean"))
     ref = g.draft.iloc[0]
     g["error_vs_slowest_pct"] = 100 * (g.draft / ref - 1)
@@ -59,10 +56,10 @@ def main():
         ax.annotate(f"{v:g} mm/s", (r.wall, r.draft), textcoords="offset points", xytext=(5, 5), fontsize=8)
     ax.set_xscale("log")
     ax.set_xlabel("wall time per run (s)")
-    ax.set_ylabel(f"mean draft {WINDOW_MM[0]}-{WINDOW_MM[1]} mm (N, 200 mm width)")
+    ax.set_ylabel(f"mean draft {args.window[0]:g}-{args.window[1]:g} mm (N, 200 mm width)")
     ax.set_title(f"{args.preset} preset: drag speed, {len(args.seeds)} seeds (mean +- sd)")
     ax.grid(alpha=0.3)
-    fig.savefig(out / "speed_accuracy.png", dpi=120, bbox_inches="tight")
+    fig.savefig(out / f"speed_accuracy-{args.preset}.png", dpi=120, bbox_inches="tight")
 
 
 if __name__ == "__main__":

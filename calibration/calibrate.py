@@ -140,8 +140,13 @@ class Driver:
         psi = sum(f["dilatancy_deg"] for f in feats) / len(feats)
         # cohesionless corn (c = 0 measured): the angle is fitted through the origin; the free
         # line's angle and intercept are reported next to it
-        return dict(phi_deg=peak[2], phi_free_fit_deg=peak[0], cohesion_free_fit_Pa=peak[1], phi_residual_deg=res[2],
-                    psi_deg=psi, folder=str(d.relative_to(self.work.parent)))
+        env = dict(phi_deg=peak[2], phi_free_fit_deg=peak[0], cohesion_free_fit_Pa=peak[1], phi_residual_deg=res[2],
+                   psi_deg=psi)
+        records.write_json(d / "shear_envelope.json", dict(
+            env, normal_stresses_Pa=self.stresses, seeds=list(seeds),
+            runs={f"{s:.0f}": [names[s, k] for k in seeds] for s in self.stresses},
+            seed_mean_features={f"{s:.0f}": f for s, f in zip(self.stresses, feats)}))
+        return dict(env, folder=str(d.relative_to(self.work.parent)))
 
     def log(self, step, mat, **values):
         row = dict(step=step, kn_N_m=mat["contact"]["kn_N_m"], friction=mat["contact"]["friction"],

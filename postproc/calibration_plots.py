@@ -3,14 +3,13 @@ oedometer loops and the calibration path.
 
   /usr/bin/python3 postproc/calibration_plots.py calibration/runs/no-rolling [--out DIR]
 
-The final trial is the last row of history.csv; its folder holds the shear_<S>Pa and
-oedometer_seed<N> record folders.
+The final trial is the last row of history.csv; its folder holds the shear_<S>Pa_seed<N> and
+oedometer_seed<N> record folders and the driver's shear_envelope.json (peaks of the seed-mean curves).
 """
 import argparse
 import json
 import math
 import sys
-import tomllib
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -27,20 +26,9 @@ TARGET_PHI, TARGET_M = 26.0, 3.07e6
 
 
 def final_folder(family_dir):
-    """Return the folder of the final trial (last 'final' row of history.csv, or the last trial
-    with its parameters) and the history."""
+    """Return the folder of the final trial (the last 'final' row of history.csv) and the history."""
     hist = pd.read_csv(Path(family_dir) / "history.csv")
-    fin = hist[hist.step == "final"].iloc[-1]
-    if isinstance(fin.get("folder"), str):
-        return Path(family_dir).parent / fin.folder, hist
-    for mat_file in Path(family_dir).glob("*/material.toml"):  # histories written before the folder was logged
-        m = tomllib.loads(mat_file.read_text())
-        values = (m["contact"]["kn_N_m"], m["contact"]["friction"], m["rolling"]["eta_roll"],
-                  m["particles"]["density_kg_m3"])
-        if np.allclose(values, (fin.kn_N_m, fin.friction, fin.eta_roll, fin.density_kg_m3), rtol=1e-12, atol=0) \
-                and any(mat_file.parent.glob("shear_*Pa")):  # CSV floats are parsed to within an ulp
-            return mat_file.parent, hist
-    raise FileNotFoundError(f"no run folder with the final parameters in {family_dir}")
+    return Path(family_dir).parent / hist[hist.step == "final"].iloc[-1].folder, hist
 
 
 def main(argv=None):
@@ -52,21 +40,27 @@ def main(argv=None):
     out = Path(args.out or fam)
     out.mkdir(parents=True, exist_ok=True)
     folder, hist = final_folder(fam)
-    shear = sorted(folder.glob("shear_*Pa"), key=lambda p: float(p.name[6:-2]))
-    metas = [read_meta(p) for p in shear]
+    env = json.loads((folder / "shear_envelope.json").read_text())
     fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(15, 4))
-    for p, m in zip(shear, metas):
-        df = pd.read_csv(p / "shear.csv")
-        a1.plot(df.shear_disp_mm, df.shear_stress_Pa / 1e3, label=f"{m['normal_stress_Pa'] / 1e3:.0f} kPa")
-        a2.plot(df.shear_disp_mm, df.vertical_disp_mm, label=f"{m['normal_stress_Pa'] / 1e3:.0f} kPa")
+    for (stress, runs), color in zip(env["runs"].items(), plt.rcParams["axes.prop_cycle"].by_key()["color"]):
+        curves = [pd.read_csv(folder / r / "shear.csv") for r in runs]
+        n = min(len(c) for c in curves)
+        for c in curves:
+            a1.plot(c.shear_disp_mm, c.shear_stress_Pa / 1e3, color=color, lw=0.4, alpha=0.4)
+            a2.plot(c.shear_disp_mm, c.vertical_disp_mm, color=color, lw=0.4, alpha=0.4)
+        u = curves[0].shear_disp_mm[:n]
+        a1.plot(u, np.mean([c.shear_stress_Pa[:n] for c in curves], 0) / 1e3, color=color,
+                label=f"{float(stress) / 1e3:.0f} kPa, mean of {len(runs)} seeds")
+        a2.plot(u, np.mean([c.vertical_disp_mm[:n] for c in curves], 0), color=color, label=f"{float(stress) / 1e3:.0f} kPa")
     a1.set(xlabel="shear displacement (mm)", ylabel="shear stress (kPa)", title="direct shear")
     a2.set(xlabel="shear displacement (mm)", ylabel="vertical displacement (mm, + = dilation)", title="dilation")
-    sig = np.array([m["peak_normal_stress_Pa"] for m in metas])
-    tau = np.array([m["peak_shear_stress_Pa"] for m in metas])
-    res = np.array([m["residual_shear_stress_Pa"] for m in metas])
-    phi = math.degrees(math.atan(sig @ tau / (sig @ sig)))
+    feats = env["seed_mean_features"].values()
+    sig = np.array([f["peak_normal_stress_Pa"] for f in feats])
+    tau = np.array([f["peak_shear_stress_Pa"] for f in feats])
+    res = np.array([f["residual_shear_stress_Pa"] for f in feats])
+    phi = env["phi_deg"]
     s = np.linspace(0, sig.max() * 1.1, 10)
-    a3.plot(sig / 1e3, tau / 1e3, "o", label="peaks")
+    a3.plot(sig / 1e3, tau / 1e3, "o", label="peaks (seed-mean curves)")
     a3.plot(sig / 1e3, res / 1e3, "s", label="residual")
     a3.plot(s / 1e3, s * math.tan(math.radians(phi)) / 1e3, "-", label=f"fit through origin: {phi:.1f} deg")
     a3.plot(s / 1e3, s * math.tan(math.radians(TARGET_PHI)) / 1e3, "k--", label="target 26 deg (corn)")

@@ -8,33 +8,16 @@ reused and an interrupted one is resumed from its checkpoint, so the study can b
 started again.
 """
 import argparse
-import concurrent.futures as cf
 import subprocess
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from yade_scripts import records  # noqa: E402
+from studies import batch  # noqa: E402
 
 MATERIALS = {"no-rolling": ROOT / "calibration/materials/corn-no-rolling.toml",
              "rolling": ROOT / "calibration/materials/corn-rolling.toml"}
-
-
-def fill(name, preset, seed, out):
-    """Run (or resume, or reuse) one fill; return its folder."""
-    run = out / name
-    try:
-        records.read_meta(run)
-        return run
-    except records.IncompleteRecord:
-        pass
-    extra = ["--resume"] if (run / "checkpoint.json").exists() else (["--force"] if run.exists() else [])
-    cmd = ["/usr/bin/python3", str(ROOT / "studies/fill.py"), "--preset", preset, "--seed", str(seed),
-           "--material", str(MATERIALS[name]), "--out", str(run)] + extra
-    with open(out / f"{name}.log", "a") as log:
-        subprocess.run(cmd, check=True, stdout=log, stderr=subprocess.STDOUT)
-    return run
 
 
 def main():
@@ -45,8 +28,8 @@ def main():
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    with cf.ThreadPoolExecutor(2) as pool:
-        runs = list(pool.map(lambda n: fill(n, args.preset, args.seed, out), MATERIALS))
+    runs = batch.fills({out / name: ["--preset", args.preset, "--seed", args.seed, "--material", mat]
+                        for name, mat in MATERIALS.items()})
     subprocess.run(["/usr/bin/python3", str(ROOT / "postproc/compare.py"), *map(str, runs), "--out",
                     str(out / "comparison")], check=True)
 

@@ -55,6 +55,26 @@ def test_frictionless_assembly_is_weak(tmp_path):
     assert abs(meta["dilatancy_deg"]) < 3
 
 
+def test_shear_features_of_a_known_curve():
+    """A curve whose ratio rises to 0.5 at 5 mm and falls to 0.4, dilating at 2 deg around the
+    peak: the features give back the peak ratio (to the smoothing's 1 %), the residual and the
+    dilatancy angle; two noisy copies of it average to the same peak."""
+    import numpy as np
+    from yade_scripts.apparatus import shear_features
+    u = np.arange(1, 201) * 0.2
+    ratio = 0.4 * (1 - np.exp(-u)) + 0.1 * (u / 5) * np.exp(1 - u / 5)
+    v = np.minimum(u, 10) * math.tan(math.radians(2))
+    curve = np.column_stack([u, 2000 * ratio, np.full_like(u, 2000.0), v])
+    f = shear_features([curve], 40)
+    assert f["peak_ratio"] == pytest.approx(0.5, rel=0.01)
+    assert f["residual_ratio"] == pytest.approx(0.4, rel=0.02)
+    assert f["peak_disp_mm"] == pytest.approx(5, abs=1)
+    assert f["dilatancy_deg"] == pytest.approx(2.0, abs=0.05)
+    rng = np.random.default_rng(1)
+    noisy = [curve + np.column_stack([0 * u, rng.normal(0, 100, u.size), 0 * u, 0 * u]) for _ in range(2)]
+    assert shear_features(noisy, 40)["peak_ratio"] == pytest.approx(0.5, rel=0.05)
+
+
 def test_oedometer_lattice_modulus_matches_springs_in_series(tmp_path):
     """Square lattice of equal discs, n per column: n + 1 springs kn in series over a height
     n d, so M = kn n / ((n + 1) t) (t = d). Cell 120 x 80 mm with 10 mm discs: n = 8."""

@@ -29,3 +29,9 @@ def test_tiny_calibration_writes_material_and_resumes(tmp_path):
     assert again["calibration"]["simulations_run"] == 0
     assert again["calibration"]["simulations_reused"] == cal["simulations_run"] + cal["simulations_reused"]
     assert again["contact"] == mat["contact"] and again["calibration"]["achieved"] == cal["achieved"]
+    # figures from the records alone
+    plots = run_script([ROOT / "postproc/calibration_plots.py", tmp_path / "runs/no-rolling", "--out", tmp_path / "fig"],
+                       tmp_path)
+    assert plots.returncode == 0, plots.stderr[-2000:]
+    for name in ("shear.png", "oedometer.png", "calibration_path.png"):
+        assert (tmp_path / "fig" / name).stat().st_size > 10_000

@@ -39,10 +39,25 @@ def preset_names():
     return sorted(p.stem for p in PRESETS.glob("*.toml"))
 
 
+def read_preset(name):
+    """Return a preset's table; a preset with `base = "NAME"` is that preset with its own values on top."""
+    v.choice("--preset", name, preset_names())
+    cfg = tomllib.loads((PRESETS / f"{name}.toml").read_text())
+    base = cfg.pop("base", None)
+    if base is None:
+        return cfg
+    merged = read_preset(base)
+    for key, val in cfg.items():
+        if isinstance(val, dict):
+            merged.setdefault(key, {}).update(val)
+        else:
+            merged[key] = val
+    return merged
+
+
 def load_config(preset="default", material=None, overrides=None):
     """Return the checked run configuration: a preset, a material file and command-line overrides."""
-    v.choice("--preset", preset, preset_names())
-    cfg = tomllib.loads((PRESETS / f"{preset}.toml").read_text())
+    cfg = read_preset(preset)
     cfg["preset"] = preset
     for section, values in (overrides or {}).items():
         cfg.setdefault(section, {}).update({k: val for k, val in values.items() if val is not None})

@@ -1,0 +1,65 @@
+"""Domain-size check: the default fill and the same fill on a bed 25 % longer and 25 % deeper.
+
+  /usr/bin/python3 studies/domain_study.py [--seeds 1 2] [--out runs/domain-study]
+
+Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3 % between the
+two beds. Both presets run with each seed (the seed makes the bed); the change is that of the
+seed means, with each seed's own change next to it. Writes <out>/domain-size.csv and
+<out>/domain-size.json (records only are read; runs resume, see studies/batch.py).
+"""
+import argparse
+import json
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+from postproc.records import load_fill, windowed_mean  # noqa: E402
+from studies import batch  # noqa: E402
+from yade_scripts import records  # noqa: E402
+
+PRESETS = ("default", "domain-large")
+WINDOW_MM = (600, 800)
+CRITERION = 0.03
+
+
+def row(name, folder):
+    """Return one table row (SI units in the column names) from a fill record."""
+    meta, force = load_fill(folder)
+    bed = meta["bed"]
+    return dict(run=name, length_m=bed["length_m"], depth_m=bed["depth_m"], seed=meta["seed"],
+                particles=meta["particles"], steps=meta["steps"], wall_s=round(meta["wall_s"], 1),
+                mean_draft_N_600_800=round(windowed_mean(force, "draft_N", *WINDOW_MM), 2),
+                mean_draft_N_400_600=round(windowed_mean(force, "draft_N", 400, 600), 2),
+                fill_kg_800=round(float(force.fill_mass_kg.iloc[-1]), 3),
+                bed_bulk_density_kg_m3=round(bed["bulk_density_kg_m3"], 1), surface_mm=round(bed["surface_m"] * 1e3, 1))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--out", default=str(ROOT / "runs" / "domain-study"))
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = {out / f"{p}-s{s}": ["--preset", p, "--seed", s, "--no-figures"] for s in args.seeds for p in PRESETS}
+    rows = [row(run.name, run) for run in batch.fills(jobs)]
+    cols = list(rows[0])
+    records.write_csv(out / "domain-size.csv", cols, [[r[c] for c in cols] for r in rows])
+    mean = {p: sum(r["mean_draft_N_600_800"] for r in rows if r["run"].startswith(p + "-s")) / len(args.seeds)
+            for p in PRESETS}
+    change = mean["domain-large"] / mean["default"] - 1
+    per_seed = {s: next(r for r in rows if r["run"] == f"domain-large-s{s}")["mean_draft_N_600_800"]
+                / next(r for r in rows if r["run"] == f"default-s{s}")["mean_draft_N_600_800"] - 1 for s in args.seeds}
+    verdict = dict(window_mm=WINDOW_MM, seeds=args.seeds, mean_draft_N=mean, change=change,
+                   change_per_seed=per_seed, criterion=CRITERION, met=abs(change) < CRITERION)
+    records.write_json(out / "domain-size.json", verdict)
+    print(f"mean draft {WINDOW_MM[0]}-{WINDOW_MM[1]} mm: default {mean['default']:.1f} N, 25 % larger bed "
+          f"{mean['domain-large']:.1f} N: {change:+.1%} (per seed "
+          + ", ".join(f"{v:+.1%}" for v in per_seed.values())
+          + f"); criterion |change| < {CRITERION:.0%}: {'met' if verdict['met'] else 'NOT met'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
