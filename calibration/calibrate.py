@@ -5,16 +5,16 @@
 Targets: peak friction angle 26 deg (Mohr-Coulomb fit of the direct shear peaks through the
 origin, as the corn is cohesionless; the free fit's angle and intercept are reported), constrained
 modulus 3.07 MPa (E 2.76 MPa, nu 0.2), bulk density 778 kg/m3, and for the rolling family
-the dilatancy angle 2 deg. Steps, each with scipy and a stated tolerance:
-  1. density and stiffness from the oedometer: rho_p scaled by 778 / measured bulk density,
-     kn by scipy.optimize.root_scalar (secant on log kn) until |M / M_t - 1| < 3 %;
-  2. no rolling: particle friction by root_scalar (brentq on [0.1, 1.0]) until
-     |phi - 26| < 0.5 deg; rolling: friction and rolling coefficient by
-     scipy.optimize.least_squares on ((phi - 26) / 0.5 deg, (psi - 2) / 1 deg), bounded;
-  3. density and stiffness re-checked at the final friction (it changes the deposit's
-     density): rho_p and kn rescaled until within 1 % and 3 % (at most 3 oedometer runs);
-  4. a check run at the final parameters (oedometer and all shear tests), whose values go
-     to the material file's [calibration.achieved].
+the dilatancy angle 2 deg. Each trial (a friction, and a rolling coefficient) is one material:
+  - density and stiffness from the oedometer (3 seeds): rho_p scaled by 778 / bulk density
+    and kn by M_t / M (the deposit is fixed, so both are nearly proportional), re-run until
+    within 1 % and 3 % (at most 3 runs);
+  - the direct shear tests (1, 2, 4 kPa, 2 seeds each) on that material.
+The trials are chosen by scipy: no rolling, particle friction by root_scalar (brentq on
+[0.1, 1.0]) until |phi - 26| < 0.5 deg; rolling, friction and rolling coefficient by
+least_squares on ((phi - 26) / 0.5 deg, (psi - 2) / 1 deg), bounded, at most 10 trials.
+The trial closest to the targets is written with its own measured values as
+[calibration.achieved]: nothing is rescaled after the shear tests.
 Every simulation is a run of calibration/oedometer.py or direct_shear.py (two concurrent
 single-thread processes by default) in runs/<family>/<parameter hash>/...; a run whose
 meta.json is complete is never redone, so the driver resumes after a kill.
@@ -43,6 +43,11 @@ SOURCE = ("Coetzee, Basson & Vermeer 2007, J. Terramechanics 44:177-186, corn: p
           "E 2.76 MPa, nu 0.2, bulk density 778 kg/m3 (shared/reference/reference-study.md)")
 NORMAL_STRESSES_PA = [1000.0, 2000.0, 4000.0]
 """Vertical stress 7.63 kN/m3 x depth for 0.13-0.52 m: the tooth works at <= 0.1 m under a heap of a few 0.1 m."""
+FRICTION_BOUNDS = (0.1, 1.0)
+"""Particle friction searched in [0.1, 1.0]; a value at the upper bound is reported as such."""
+ETA_BOUNDS = (0.005, 0.5)
+MAX_TRIALS_ROLLING = 10
+"""Budget of the rolling family's least squares (each trial: 2-3 x 3 oedometers, 6 shear tests)."""
 TOL = {"M_rel": 0.03, "rho_rel": 0.01, "phi_deg": 0.5, "psi_deg": 1.0}
 """M within 3 %: the modulus of one 206-grain cell changes by several % with the deposit's fabric."""
 
@@ -156,78 +161,71 @@ class Driver:
                                                    for k, v in row.items() if k != "step"), flush=True)
 
     # -- the calibration -------------------------------------------------------------------
+    def trial(self, mu, eta):
+        """Return (material, oedometer means, shear envelope) of a friction and rolling coefficient.
+
+        Density and kn are set first: every sample is deposited alike (apparatus.DEPOSIT), so the
+        bulk density is proportional to the particle density and M nearly to kn; one oedometer
+        run gives the correction, the next one checks it (at most 3). The shear tests then run on
+        the corrected material, so a trial's values all belong to one material."""
+        for _ in range(3):
+            mat = self.material(self.kn, mu, eta, self.rho)
+            oed = self.oedometer(mat)
+            self.log("oedometer", mat, M_Pa=oed["constrained_modulus_Pa"], bulk_density_kg_m3=oed["bulk_density_kg_m3"])
+            m_ratio = oed["constrained_modulus_Pa"] / TARGETS["M_Pa"]
+            rho_ratio = oed["bulk_density_kg_m3"] / TARGETS["bulk_density_kg_m3"]
+            if abs(m_ratio - 1) < TOL["M_rel"] and abs(rho_ratio - 1) < TOL["rho_rel"]:
+                break
+            self.kn, self.rho = self.kn / m_ratio, self.rho / rho_ratio
+        else:
+            mat = self.material(self.kn, mu, eta, self.rho)
+            oed = self.oedometer(mat)
+            self.log("oedometer", mat, M_Pa=oed["constrained_modulus_Pa"], bulk_density_kg_m3=oed["bulk_density_kg_m3"])
+        s = self.shear(mat)
+        self.log("shear", mat, **s)
+        self.trials.append((mat, oed, s))
+        return s
+
     def calibrate(self):
+        """Fit the family; return (material, achieved values) of the trial closest to the targets."""
         c, r, p = self.base["contact"], self.base["rolling"], self.base["particles"]
-        kn, mu, eta, rho = c["kn_N_m"], c["friction"], r["eta_roll"], p["density_kg_m3"]
+        self.kn, mu, eta, self.rho = c["kn_N_m"], c["friction"], r["eta_roll"], p["density_kg_m3"]
+        self.trials = []
         rolling = bool(r["enabled"])
         self.stresses = NORMAL_STRESSES_PA[::2] if self.quick else NORMAL_STRESSES_PA
         from scipy import optimize
 
-        # 1. density and stiffness (oedometer)
-        first = self.oedometer(self.material(kn, mu, eta, rho))
-        rho = rho * TARGETS["bulk_density_kg_m3"] / first["bulk_density_kg_m3"]
-        self.log("density", self.material(kn, mu, eta, rho), bulk_density_kg_m3=first["bulk_density_kg_m3"])
+        def misfit(s):
+            res = [(s["phi_deg"] - TARGETS["phi_deg"]) / TOL["phi_deg"]]
+            return res + ([(s["psi_deg"] - TARGETS["psi_deg"]) / TOL["psi_deg"]] if rolling else [])
 
-        def stiffness(log_kn):
-            m = self.oedometer(self.material(math.exp(log_kn), mu, eta, rho))
-            self.log("stiffness", self.material(math.exp(log_kn), mu, eta, rho), M_Pa=m["constrained_modulus_Pa"])
-            res = math.log(m["constrained_modulus_Pa"] / TARGETS["M_Pa"])
-            if abs(res) < math.log1p(TOL["M_rel"]):
-                raise Converged(log_kn)
-            return res
-        kn = math.exp(self.solve(lambda: optimize.root_scalar(
-            stiffness, x0=math.log(kn), x1=math.log(kn * TARGETS["M_Pa"] / first["constrained_modulus_Pa"]),
-            method="secant", maxiter=6)))
-
-        # 2. friction (and rolling coefficient) from the shear box
         if not rolling:
             def friction(m_):
-                s = self.shear(self.material(kn, m_, eta, rho))
-                self.log("friction", self.material(kn, m_, eta, rho), **s)
-                res = s["phi_deg"] - TARGETS["phi_deg"]
-                if abs(res) < TOL["phi_deg"]:
+                res = misfit(self.trial(m_, eta))[0]
+                if abs(res) < 1:
                     raise Converged(m_)
                 return res
             try:
-                mu = self.solve(lambda: optimize.root_scalar(friction, bracket=(0.1, 1.0), method="brentq",
-                                                             xtol=0.005, maxiter=10))
+                self.solve(lambda: optimize.root_scalar(friction, bracket=FRICTION_BOUNDS, method="brentq",
+                                                        xtol=0.005, maxiter=8 if not self.quick else 2))
             except ValueError:  # no sign change: the target is out of reach in the bracket
-                best = min(self.history, key=lambda h: abs(h.get("phi_deg", 1e9) - TARGETS["phi_deg"]))
-                mu = best["friction"]
+                pass
         else:
             def shear_residuals(x):
-                s = self.shear(self.material(kn, x[0], x[1], rho))
-                self.log("friction+rolling", self.material(kn, x[0], x[1], rho), **s)
-                res = [(s["phi_deg"] - TARGETS["phi_deg"]) / TOL["phi_deg"],
-                       (s["psi_deg"] - TARGETS["psi_deg"]) / TOL["psi_deg"]]
+                res = misfit(self.trial(x[0], x[1]))
                 if all(abs(v) < 1 for v in res):
                     raise Converged(x)
                 return res
-            x = self.solve(lambda: optimize.least_squares(shear_residuals, x0=[mu, eta], bounds=([0.01, 0.005], [1.0, 0.5]),
-                                                          diff_step=0.3, max_nfev=15 if not self.quick else 3))
-            mu, eta = float(x[0]), float(x[1])
-
-        # 3. density and stiffness again: the friction changes how densely the grains deposit
-        for _ in range(3):
-            oed = self.oedometer(self.material(kn, mu, eta, rho))
-            dens_ok = abs(oed["bulk_density_kg_m3"] / TARGETS["bulk_density_kg_m3"] - 1) < TOL["rho_rel"]
-            m_ok = abs(oed["constrained_modulus_Pa"] / TARGETS["M_Pa"] - 1) < TOL["M_rel"]
-            self.log("recheck", self.material(kn, mu, eta, rho), M_Pa=oed["constrained_modulus_Pa"],
-                     bulk_density_kg_m3=oed["bulk_density_kg_m3"])
-            if dens_ok and m_ok:
-                break
-            rho *= TARGETS["bulk_density_kg_m3"] / oed["bulk_density_kg_m3"]
-            kn *= TARGETS["M_Pa"] / oed["constrained_modulus_Pa"]  # M is close to linear in kn
-
-        # 4. check run at the final parameters
-        final = self.material(kn, mu, eta, rho)
-        oed, s = self.oedometer(final), self.shear(final)
+            bounds = ([0.01, ETA_BOUNDS[0]], [FRICTION_BOUNDS[1], ETA_BOUNDS[1]])
+            self.solve(lambda: optimize.least_squares(shear_residuals, x0=[mu, eta], bounds=bounds,
+                                                      diff_step=0.3, max_nfev=MAX_TRIALS_ROLLING if not self.quick else 2))
+        final, oed, s = min(self.trials, key=lambda t: sum(v * v for v in misfit(t[2])))
         achieved = dict(phi_deg=s["phi_deg"], phi_residual_deg=s["phi_residual_deg"], psi_deg=s["psi_deg"],
                         phi_free_fit_deg=s["phi_free_fit_deg"], cohesion_free_fit_Pa=s["cohesion_free_fit_Pa"],
                         M_Pa=oed["constrained_modulus_Pa"],
                         E_Pa=oed["constrained_modulus_Pa"] * TARGETS["E_Pa"] / TARGETS["M_Pa"], K0=oed["K0"],
                         bulk_density_kg_m3=oed["bulk_density_kg_m3"])
-        self.log("final", final, folder=s["folder"], **achieved)
+        self.log("final", final, folder=s["folder"], trials=len(self.trials), **achieved)
         return final, achieved
 
     def solve(self, call):
@@ -277,6 +275,9 @@ def main(argv=None):
         missed = verdict(achieved, rolling)
         note = "" if rolling else (f" (not fitted in this family: dilatancy {achieved['psi_deg']:.1f} deg and residual "
                                    f"{achieved['phi_residual_deg']:.1f} deg against the corn's 2 deg and ~26 deg)")
+        if final["contact"]["friction"] >= 0.999 * FRICTION_BOUNDS[1]:
+            note += (f"; friction at the search's upper bound {FRICTION_BOUNDS[1]:g}, ten times the paper's "
+                     "2D DEM value (0.1)")
         final["calibration"] = {
             "status": ("calibrated" if not missed else "closest reachable: " + "; ".join(missed)) + note,
             "targets": {k: TARGETS[k] for k in ("phi_deg", "E_Pa", "M_Pa", "bulk_density_kg_m3")}

@@ -82,20 +82,22 @@ def main(argv=None):
     ax.legend(fontsize=8)
     fig.savefig(out / "oedometer.png", dpi=110, bbox_inches="tight")
     plt.close(fig)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    st = hist[hist.step == "stiffness"]
-    axes[0].plot(st.kn_N_m / 1e3, st.M_Pa / 1e6, "o-")
+    rolling = hist.eta_roll.max() > 0
+    fig, axes = plt.subplots(1, 3 if rolling else 2, figsize=(16 if rolling else 11, 4))
+    st = hist[hist.step == "oedometer"]
+    axes[0].plot(st.kn_N_m / 1e3, st.M_Pa / 1e6, "o")
     axes[0].axhline(TARGET_M / 1e6, color="k", ls="--")
-    axes[0].set(xlabel="kn (kN/m)", ylabel="M (MPa)", title="calibration path: stiffness")
-    fr = hist[hist.step.str.startswith("friction")]
-    axes[1].plot(fr.friction, fr.phi_deg, "o", label="peak (fit through origin)")
-    axes[1].plot(fr.friction, fr.phi_residual_deg, "s", label="residual")
-    axes[1].plot(fr.friction, fr.psi_deg, "^", label="dilatancy")
-    axes[1].axhline(TARGET_PHI, color="k", ls="--")
-    axes[1].set(xlabel="particle friction", ylabel="angle (deg)", title="calibration path: shear box")
+    axes[0].set(xlabel="kn (kN/m)", ylabel="M (MPa, 3 seeds)", title="calibration path: oedometer runs")
+    sh = hist[hist.step == "shear"]
+    for ax, col, name in zip(axes[1:], ("friction", "eta_roll"), ("particle friction", "rolling coefficient")):
+        ax.plot(sh[col], sh.phi_deg, "o", label="peak (fit through origin)")
+        ax.plot(sh[col], sh.phi_residual_deg, "s", label="residual")
+        ax.plot(sh[col], sh.psi_deg, "^", label="dilatancy")
+        ax.axhline(TARGET_PHI, color="k", ls="--")
+        ax.set(xlabel=name, ylabel="angle (deg)", title=f"calibration path: shear trials ({len(sh)})")
+        ax.legend(fontsize=8)
     for a in axes:
         a.grid(alpha=0.3)
-    axes[1].legend(fontsize=8)
     fig.savefig(out / "calibration_path.png", dpi=110, bbox_inches="tight")
     plt.close(fig)
     print(json.dumps({"final": str(folder), "phi_origin_deg": phi}, indent=2))

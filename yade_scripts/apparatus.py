@@ -52,18 +52,26 @@ def walls_force_x(O, ids):
     return sum(O.forces.f(i)[0] for i in ids)
 
 
-DEPOSIT_KN_N_M = 1.0e5
-"""Stiffness at which every sample is deposited, whatever the trial kn. A deposit's fabric
-changes chaotically with any parameter, and a small cell's modulus scatters by about +-12 %
-from fabric alone (measured: kn 8.0e4 / 8.5e4 N/m gave M 2.78 / 3.49 MPa). With the fabric
-fixed for a given friction and seed, M is proportional to kn, and a change of kn after the
-friction fit leaves the shear samples as they were (common random numbers)."""
+DEPOSIT = {"kn_N_m": 1.0e5, "density_kg_m3": 1000.0}
+"""Stiffness and particle density at which every sample is rained and settled, whatever the
+trial's; then the trial's kn and density are switched in. A deposit's fabric changes
+chaotically with any parameter (measured: kn 8.0e4 / 8.5e4 N/m gave M 2.78 / 3.49 MPa in one
+cell; kn 7.37e4 / 7.11e4 N/m with densities 0.02 % apart gave 3-seed means of 3.18 / 2.65 MPa,
+and peak angles 25.7 / 24.0 deg). With the deposit fixed for a given
+friction, rolling coefficient and seed (common random numbers), the bulk density is exactly
+proportional to the particle density and M nearly proportional to kn."""
+
+
+def deposit_material(mat):
+    """Return the material with the deposit's stiffness and particle density."""
+    return dict(mat, contact=dict(mat["contact"], kn_N_m=DEPOSIT["kn_N_m"]),
+                particles=dict(mat["particles"], density_kg_m3=DEPOSIT["density_kg_m3"]))
 
 
 def new_scene(O, mat):
-    """Reset O and add the materials (at the deposit stiffness) and standard engines; return (grain_id, steel_id)."""
+    """Reset O and add the materials (at the deposit's values) and standard engines; return (grain_id, steel_id)."""
     O.reset()
-    deposit = dict(mat, contact=dict(mat["contact"], kn_N_m=DEPOSIT_KN_N_M))
+    deposit = deposit_material(mat)
     grain, steel = materials.add_to_scene(O, deposit)
     O.engines = engines.standard(mat, grain, steel)
     O.dt = packing.stable_dt(deposit)
@@ -71,10 +79,14 @@ def new_scene(O, mat):
 
 
 def settle_deposit(O, mat, grains, log):
-    """Settle the grains at the deposit stiffness, then switch every stiffness to the material's kn."""
-    deposit = dict(mat, contact=dict(mat["contact"], kn_N_m=DEPOSIT_KN_N_M))
-    packing.settle(O, len(grains), deposit, log)
-    materials.scale_stiffness(O, mat["contact"]["kn_N_m"] / DEPOSIT_KN_N_M)
+    """Settle grains made with deposit_material(mat), then switch to the material's kn and density."""
+    packing.settle(O, len(grains), deposit_material(mat), log)
+    materials.scale_stiffness(O, mat["contact"]["kn_N_m"] / DEPOSIT["kn_N_m"])
+    f = mat["particles"]["density_kg_m3"] / DEPOSIT["density_kg_m3"]
+    for i in grains:
+        st = O.bodies[i].state
+        st.mass *= f
+        st.inertia = st.inertia * f
     O.dt = packing.stable_dt(mat)
 
 
@@ -112,7 +124,7 @@ class ShearBox:
                  (length + 0.5 * (max_shift + w), h + 0.5 * thin, 0.5 * (max_shift + w), 0.5 * thin)]
         self.lower = packing.add_box_walls(O, steel, lower, t)
         self.upper = packing.add_box_walls(O, steel, upper, t)
-        self.grains = packing.rain(O, mat, grain, 0.0, length, 0.0, 2 * h, seed)
+        self.grains = packing.rain(O, deposit_material(mat), grain, 0.0, length, 0.0, 2 * h, seed)
         settle_deposit(O, mat, self.grains, log)
         y_top = max(O.bodies[i].state.pos[1] + O.bodies[i].shape.radius for i in self.grains)
         gap = 0.05 * w
@@ -131,7 +143,7 @@ class ShearBox:
 
 class Oedometer:
     """Rigid cell of inner length L, filled to height H, compressed by a top platen at a set speed.
-    The sample is deposited with kn = DEPOSIT_KN_N_M, then switched to the material's kn."""
+    The sample is deposited with the DEPOSIT values, then switched to the material's."""
 
     def __init__(self, O, mat, length, height, seed, log=print, lattice=False):
         self.mat, self.L = mat, length
@@ -144,10 +156,10 @@ class Oedometer:
                                                       (length + 0.5 * w, 0.5 * top, 0.5 * w, 0.5 * top)], t)
         if lattice:  # columns of equal discs touching each other and the walls
             d = mat["particles"]["d_mean_m"]
-            self.grains = packing.add_discs(O, mat, grain, [((d * (i + 0.5), d * (j + 0.5)), d / 2)
+            self.grains = packing.add_discs(O, deposit_material(mat), grain, [((d * (i + 0.5), d * (j + 0.5)), d / 2)
                                                             for i in range(int(length / d)) for j in range(int(height / d))])
         else:
-            self.grains = packing.rain(O, mat, grain, 0.0, length, 0.0, height, seed)
+            self.grains = packing.rain(O, deposit_material(mat), grain, 0.0, length, 0.0, height, seed)
         settle_deposit(O, mat, self.grains, log)
         y_top = max(O.bodies[i].state.pos[1] + O.bodies[i].shape.radius for i in self.grains)
         gap = 0.05 * w
