@@ -23,6 +23,7 @@ def parse(argv):
     ap.add_argument("--speed", type=float, metavar="MM_S", help="drag speed in mm/s (default: preset)")
     ap.add_argument("--seed", type=int, help="bed seed (default: preset)")
     ap.add_argument("--preset", default="default", help=f"one of: {', '.join(preset_names())}")
+    ap.add_argument("--dt-safety", type=float, metavar="X", help="time step / sqrt(m_min / k) (default: preset)")
     ap.add_argument("--mode", choices=("path", "free"), help="vertical motion: prescribed path or free")
     ap.add_argument("--path", metavar="CSV", help="path file (disp_mm, dx_mm, dy_mm, rot_deg)")
     ap.add_argument("--out", help="output folder (default runs/fill-<preset>)")
@@ -41,6 +42,7 @@ def main(argv=None):
         over["run"]["distance_m"] = args.distance / 1e3  # range checked in fill.check_config
     if args.speed is not None:
         over["motion"]["speed_m_s"] = args.speed / 1e3
+    over["run"]["dt_safety"] = args.dt_safety
     cfg = fill.load_config(args.preset, args.material, over)
     out = records.prepare_out_dir(args.out or os.path.join("runs", f"fill-{args.preset}"), args.force, args.resume)
     if args.resume:

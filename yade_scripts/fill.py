@@ -5,7 +5,7 @@ Assumptions of the scene (sources in the preset, material file and modules):
   - bed rained under gravity into a steel box and settled (packing.SETTLE); cached on disk;
   - rigid bucket of facets (bucket.py) with the tooth engaged at the start;
   - constant horizontal drag speed, vertical motion prescribed (default) or free (motion.py);
-  - fixed time step packing.stable_dt; Cundall damping from the material file;
+  - fixed time step packing.stable_dt with the preset's safety factor; Cundall damping from the material file;
   - records sampled by displacement; PDR over `pdr_step_m` after every snapshot mark.
 """
 import copy
@@ -30,7 +30,7 @@ SECTIONS = {
     "bucket": set(bucket_mod.DEFAULTS),
     "motion": {"mode", "speed_m_s", "start_x_m", "engage_m", "dig_angle_deg", "max_depth_m",
                "effective_weight_N", "bucket_mass_kg", "path_file"},
-    "run": {"distance_m", "sample_m", "snapshot_every_m", "pdr_step_m", "checkpoint_every_m"},
+    "run": {"distance_m", "sample_m", "snapshot_every_m", "pdr_step_m", "checkpoint_every_m", "dt_safety"},
 }
 
 
@@ -97,6 +97,7 @@ def check_config(cfg):
     room = bed["length_m"] - mo["start_x_m"] - 10 * d
     v.number("--distance", run["distance_m"] * 1e3, lo=0, lo_open=True, hi=room * 1e3)
     v.number("run.sample_m", run["sample_m"], lo=1e-4, hi=0.05)
+    v.number("--dt-safety", run["dt_safety"], lo=0.05, hi=3.0)
     v.number("run.snapshot_every_m", run["snapshot_every_m"], lo=run["sample_m"])
     v.number("run.pdr_step_m", run["pdr_step_m"], lo=run["sample_m"], hi=0.05)
     v.number("run.checkpoint_every_m", run["checkpoint_every_m"], lo=run["sample_m"])
@@ -130,7 +131,7 @@ class FillRun:
         self.log(f"bucket: tooth at x {x0 * 1e3:.0f} mm, {mo['engage_m'] * 1e3:.0f} mm below the surface "
                  f"({surf * 1e3:.1f} mm); {removed} overlapping grains removed")
         O.engines = engines.standard(self.mat, self.bed["grain_mat"], self.bed["steel_mat"])
-        O.dt = packing.stable_dt(self.mat)
+        O.dt = packing.stable_dt(self.mat, self.cfg["run"]["dt_safety"])
         self.facets = bk.ids
         self.grain_ids = [b.id for b in packing.grains(O)]
 
