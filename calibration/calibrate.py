@@ -12,7 +12,7 @@ the dilatancy angle 2 deg. Each trial (a friction, and a rolling coefficient) is
   - the direct shear tests (1, 2, 4 kPa, 2 seeds each) on that material.
 The trials are chosen by scipy: no rolling, particle friction by root_scalar (brentq on
 [0.1, 1.0]) until |phi - 26| < 0.5 deg; rolling, friction and rolling coefficient by
-least_squares on ((phi - 26) / 0.5 deg, (psi - 2) / 1 deg), bounded, at most 10 trials.
+least_squares on ((phi - 26) / 0.5 deg, (psi - 2) / 1 deg), bounded; at most 8 and 11 trials.
 The trial closest to the targets is written with its own measured values as
 [calibration.achieved]: nothing is rescaled after the shear tests.
 Every simulation is a run of calibration/oedometer.py or direct_shear.py (two concurrent
@@ -46,8 +46,8 @@ NORMAL_STRESSES_PA = [1000.0, 2000.0, 4000.0]
 FRICTION_BOUNDS = (0.1, 1.0)
 """Particle friction searched in [0.1, 1.0]; a value at the upper bound is reported as such."""
 ETA_BOUNDS = (0.005, 0.5)
-MAX_TRIALS_ROLLING = 10
-"""Budget of the rolling family's least squares (each trial: 2-3 x 3 oedometers, 6 shear tests)."""
+MAX_TRIALS = {"no-rolling": 8, "rolling": 11}
+"""Trials per family (each: 1-4 x 3 oedometer runs and 6 shear tests, 3-5 minutes on 2 cores)."""
 TOL = {"M_rel": 0.03, "rho_rel": 0.01, "phi_deg": 0.5, "psi_deg": 1.0}
 """M within 3 %: the modulus of one 206-grain cell changes by several % with the deposit's fabric."""
 
@@ -58,8 +58,10 @@ CODE_HASH = hashlib.sha256(b"".join(
 """The code a calibration run depends on: a run made by other code is never reused."""
 SHEAR_SEEDS = 2
 """Each normal stress is sheared with 2 seeds and the peak is read off their mean curve (the
-mean of each curve's maximum is biased high). One 400 mm box at 2 kPa scatters by +-0.7 deg in
-peak angle (4 seeds: 16.3-17.6 deg); the fit pools 3 stresses x 2 seeds."""
+mean of each curve's maximum is biased high); the fit pools 3 stresses x 2 seeds. Single 400 mm
+boxes scatter in peak angle by 16.3-17.6 deg at friction 0.065 (4 seeds, 2 kPa) and by
+24.3-30.5 deg at friction 1.0 (3 stresses x 2 seeds); two realisations of the pooled fit at
+friction 1.0 gave 25.7 and 24.0 deg: the fitted angle is good to about +-1 deg."""
 OEDOMETER_SEEDS = 3
 """The modulus of one 206-grain cell scatters by up to 15 % with the deposit (a density change
 of 2 % moved M from 3.10 to 2.62 MPa): M and bulk density are means over 3 seeds."""
@@ -69,11 +71,16 @@ class Converged(Exception):
     """Raised inside an objective when the residual is within tolerance (stops scipy early)."""
 
 
+class BudgetSpent(Exception):
+    """Raised when a family has used its trials (scipy's least_squares does not count the
+    evaluations of its finite-difference Jacobian against max_nfev)."""
+
+
 class Driver:
     def __init__(self, family, base, workdir, jobs, seed, quick):
         self.family, self.base, self.work = family, base, Path(workdir) / family
         self.jobs, self.seed, self.quick = jobs, seed, quick
-        self.history, self.runs_done, self.runs_reused = [], 0, 0
+        self.history, self.runs_done, self.runs_reused, self.sim_wall_s = [], 0, 0, 0.0
         self.work.mkdir(parents=True, exist_ok=True)
 
     # -- running simulations ---------------------------------------------------------------
@@ -104,6 +111,7 @@ class Driver:
             try:
                 meta = records.read_meta(out)
                 self.runs_reused += 1
+                self.sim_wall_s += meta["wall_s"]
                 return meta
             except records.IncompleteRecord:
                 pass
@@ -114,7 +122,9 @@ class Driver:
             if res.returncode != 0:
                 raise RuntimeError(f"{script} failed in {out}: {res.stderr.strip().splitlines()[-1:]}")
             self.runs_done += 1
-            return records.read_meta(out)
+            meta = records.read_meta(out)
+            self.sim_wall_s += meta["wall_s"]
+            return meta
         with cf.ThreadPoolExecutor(self.jobs) as pool:
             return list(pool.map(one, jobs))
 
@@ -168,6 +178,8 @@ class Driver:
         bulk density is proportional to the particle density and M nearly to kn; one oedometer
         run gives the correction, the next one checks it (at most 3). The shear tests then run on
         the corrected material, so a trial's values all belong to one material."""
+        if len(self.trials) >= (2 if self.quick else MAX_TRIALS[self.family]):
+            raise BudgetSpent
         for _ in range(3):
             mat = self.material(self.kn, mu, eta, self.rho)
             oed = self.oedometer(mat)
@@ -206,8 +218,7 @@ class Driver:
                     raise Converged(m_)
                 return res
             try:
-                self.solve(lambda: optimize.root_scalar(friction, bracket=FRICTION_BOUNDS, method="brentq",
-                                                        xtol=0.005, maxiter=8 if not self.quick else 2))
+                self.solve(lambda: optimize.root_scalar(friction, bracket=FRICTION_BOUNDS, method="brentq", xtol=0.005))
             except ValueError:  # no sign change: the target is out of reach in the bracket
                 pass
         else:
@@ -217,8 +228,7 @@ class Driver:
                     raise Converged(x)
                 return res
             bounds = ([0.01, ETA_BOUNDS[0]], [FRICTION_BOUNDS[1], ETA_BOUNDS[1]])
-            self.solve(lambda: optimize.least_squares(shear_residuals, x0=[mu, eta], bounds=bounds,
-                                                      diff_step=0.3, max_nfev=MAX_TRIALS_ROLLING if not self.quick else 2))
+            self.solve(lambda: optimize.least_squares(shear_residuals, x0=[mu, eta], bounds=bounds, diff_step=0.3))
         final, oed, s = min(self.trials, key=lambda t: sum(v * v for v in misfit(t[2])))
         achieved = dict(phi_deg=s["phi_deg"], phi_residual_deg=s["phi_residual_deg"], psi_deg=s["psi_deg"],
                         phi_free_fit_deg=s["phi_free_fit_deg"], cohesion_free_fit_Pa=s["cohesion_free_fit_Pa"],
@@ -229,12 +239,11 @@ class Driver:
         return final, achieved
 
     def solve(self, call):
-        """Run a scipy solver; a Converged exception ends it at the value inside tolerance."""
+        """Run a scipy solver until it converges, a trial is within tolerance or the budget is spent."""
         try:
-            out = call()
-        except Converged as done:
-            return done.args[0]
-        return out.root if hasattr(out, "root") else out.x
+            call()
+        except (Converged, BudgetSpent):
+            pass
 
 
 def verdict(achieved, rolling):
@@ -289,7 +298,8 @@ def main(argv=None):
                       f"{1 if args.quick else SHEAR_SEEDS}-seed mean curves)",
             "date": datetime.date.today().isoformat(), "seed": args.seed,
             "simulations_run": drv.runs_done, "simulations_reused": drv.runs_reused,
-            "wall_s": round(time.time() - t0, 1), "git_revision": records.git_revision(),
+            "wall_s": round(time.time() - t0, 1), "simulations_wall_s_sum": round(drv.sim_wall_s, 1),
+            "trials": len(drv.trials), "git_revision": records.git_revision(),
             "achieved": achieved}
         header = (f"Corn as 2D discs, {'with' if rolling else 'without'} rolling resistance.\n"
                   "Written by calibration/calibrate.py: do not edit by hand; re-run the calibration.")
