@@ -1,6 +1,6 @@
 """Calibrate both DEM materials against the corn's measured properties (reference study).
 
-  /usr/bin/python3 calibration/calibrate.py [--family no-rolling|rolling|both] [--jobs 2]
+  /usr/bin/python3 calibration/calibrate.py [--family no-rolling|rolling|both] [--jobs 2] [--verify]
 
 Targets: peak friction angle 26 deg (Mohr-Coulomb fit of the direct shear peaks through the
 origin, as the corn is cohesionless; the free fit's angle and intercept are reported), constrained
@@ -230,11 +230,7 @@ class Driver:
             bounds = ([0.01, ETA_BOUNDS[0]], [FRICTION_BOUNDS[1], ETA_BOUNDS[1]])
             self.solve(lambda: optimize.least_squares(shear_residuals, x0=[mu, eta], bounds=bounds, diff_step=0.3))
         final, oed, s = min(self.trials, key=lambda t: sum(v * v for v in misfit(t[2])))
-        achieved = dict(phi_deg=s["phi_deg"], phi_residual_deg=s["phi_residual_deg"], psi_deg=s["psi_deg"],
-                        phi_free_fit_deg=s["phi_free_fit_deg"], cohesion_free_fit_Pa=s["cohesion_free_fit_Pa"],
-                        M_Pa=oed["constrained_modulus_Pa"],
-                        E_Pa=oed["constrained_modulus_Pa"] * TARGETS["E_Pa"] / TARGETS["M_Pa"], K0=oed["K0"],
-                        bulk_density_kg_m3=oed["bulk_density_kg_m3"])
+        achieved = achieved_values(oed, s)
         self.log("final", final, folder=s["folder"], trials=len(self.trials), **achieved)
         return final, achieved
 
@@ -244,6 +240,34 @@ class Driver:
             call()
         except (Converged, BudgetSpent):
             pass
+
+
+def achieved_values(oed, s):
+    """Return the [calibration.achieved] table of an oedometer mean and a shear envelope."""
+    return dict(phi_deg=s["phi_deg"], phi_residual_deg=s["phi_residual_deg"], psi_deg=s["psi_deg"],
+                phi_free_fit_deg=s["phi_free_fit_deg"], cohesion_free_fit_Pa=s["cohesion_free_fit_Pa"],
+                M_Pa=oed["constrained_modulus_Pa"], E_Pa=oed["constrained_modulus_Pa"] * TARGETS["E_Pa"] / TARGETS["M_Pa"],
+                K0=oed["K0"], bulk_density_kg_m3=oed["bulk_density_kg_m3"])
+
+
+def verify(fam, path, args):
+    """Re-run a material file's oedometer and shear tests in a fresh folder; return the largest
+    relative difference from its [calibration.achieved] values (0: reproduced to the bit)."""
+    mat = materials.load(path)
+    stored = mat["calibration"]["achieved"]
+    drv = Driver(fam, mat, Path(args.workdir) / f"verify-{datetime.datetime.now():%Y%m%d-%H%M%S}", args.jobs,
+                 mat["calibration"]["seed"], args.quick)
+    drv.stresses = mat["calibration"]["normal_stresses_Pa"]
+    c = mat["contact"]
+    trial = drv.material(c["kn_N_m"], c["friction"], mat["rolling"]["eta_roll"], mat["particles"]["density_kg_m3"])
+    got = achieved_values(drv.oedometer(trial), drv.shear(trial))
+    worst = 0.0
+    for k, v in stored.items():
+        diff = abs(got[k] - v) / max(abs(v), 1e-12)
+        worst = max(worst, diff)
+        print(f"[{fam}] {k}: stored {v:.6g}, re-run {got[k]:.6g}" + ("" if diff == 0 else f" (rel. diff {diff:.2e})"))
+    print(f"[{fam}] {drv.runs_done} simulations re-run; largest relative difference {worst:.2e}")
+    return worst
 
 
 def verdict(achieved, rolling):
@@ -269,12 +293,16 @@ def main(argv=None):
     ap.add_argument("--seeds", default=str(HERE / "seeds"), help="folder of the starting materials")
     ap.add_argument("--materials", default=str(HERE / "materials"), help="folder the calibrated files go to")
     ap.add_argument("--quick", action="store_true", help="tiny calibration (small boxes, 2 stresses) for tests")
+    ap.add_argument("--verify", action="store_true",
+                    help="re-run the written material files' tests in a fresh folder and compare with [calibration.achieved]")
     args = ap.parse_args(sys.argv[1:] if argv is None else argv)
     validate.choice("--family", args.family, ("no-rolling", "rolling", "both"))
     validate.number("--jobs", args.jobs, lo=1, hi=16, integer=True)
     validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
     families = ["no-rolling", "rolling"] if args.family == "both" else [args.family]
     paths = {f: Path(args.materials) / f"corn-{f}.toml" for f in families}
+    if args.verify:
+        return 0 if max(verify(f, paths[f], args) for f in families) == 0 else 1
     bases = {f: materials.load(Path(args.seeds) / f"corn-{f}.toml") for f in families}
     for fam in families:
         t0 = time.time()

@@ -1,5 +1,6 @@
 """A tiny calibration (small boxes, two normal stresses): it writes a complete material file,
-and a second run resumes from the finished runs without redoing any."""
+a second run resumes from the finished runs without redoing any, and re-running the file's
+tests from scratch reproduces its achieved values."""
 import shutil
 import tomllib
 
@@ -29,6 +30,10 @@ def test_tiny_calibration_writes_material_and_resumes(tmp_path):
     assert again["calibration"]["simulations_run"] == 0
     assert again["calibration"]["simulations_reused"] == cal["simulations_run"] + cal["simulations_reused"]
     assert again["contact"] == mat["contact"] and again["calibration"]["achieved"] == cal["achieved"]
+    # the written file reproduces its achieved values when its tests are re-run from scratch
+    check = run_script(args + ["--verify"], tmp_path, timeout=900)
+    assert check.returncode == 0, check.stdout[-2000:] + check.stderr[-2000:]
+    assert "largest relative difference 0.00e+00" in check.stdout
     # figures from the records alone
     plots = run_script([ROOT / "postproc/calibration_plots.py", tmp_path / "runs/no-rolling", "--out", tmp_path / "fig"],
                        tmp_path)
