@@ -51,7 +51,7 @@ def main():
     g["error_vs_slowest_pct"] = 100 * (g.draft / ref - 1)
     print(g.round(2).to_string())
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.errorbar(g.wall, g.draft, yerr=g.sd, fmt="o-", capsize=3)
+    ax.errorbar(g.wall, g.draft, yerr=g.sd.fillna(0), fmt="o-", capsize=3)  # one seed: no bar
     for v, r in g.iterrows():
         ax.annotate(f"{v:g} mm/s", (r.wall, r.draft), textcoords="offset points", xytext=(5, 5), fontsize=8)
     ax.set_xscale("log")
