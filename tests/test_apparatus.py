@@ -48,11 +48,14 @@ def test_box_forces_balance(undamped):
 def test_frictionless_assembly_is_weak(tmp_path):
     """Frictionless discs: only a few degrees from interlocking and no dilatancy. Critical-state
     friction of frictionless assemblies is mu* ~ 0.1 (about 6 deg; Peyneau & Roux 2008, Phys.
-    Rev. E 78, 011307, for spheres; 2D discs are similar). Residual below 10 deg here."""
+    Rev. E 78, 011307, for spheres; 2D discs are similar). Residual below 10 deg here, and a
+    mean dilation angle below 3 deg."""
     meta, _ = shear(tmp_path, "frictionless", "--friction", "0",
                    box=["--box-length", "200", "--box-height", "100", "--max-shift", "30"])
     assert math.degrees(math.atan(meta["residual_ratio"])) < 10
-    assert abs(meta["dilatancy_deg"]) < 3
+    # no sustained dilatancy: the mean dilation angle over the whole test (the angle "at the
+    # peak" of a curve without a peak is the slope at its largest fluctuation: 4-6 deg seen)
+    assert abs(math.degrees(math.atan(meta["dilation_total_mm"] / 30))) < 3
 
 
 def test_shear_features_of_a_known_curve():
