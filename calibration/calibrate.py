@@ -180,19 +180,15 @@ class Driver:
         the corrected material, so a trial's values all belong to one material."""
         if len(self.trials) >= (2 if self.quick else MAX_TRIALS[self.family]):
             raise BudgetSpent
-        for _ in range(3):
+        for rounds in range(1, 5):
             mat = self.material(self.kn, mu, eta, self.rho)
             oed = self.oedometer(mat)
             self.log("oedometer", mat, M_Pa=oed["constrained_modulus_Pa"], bulk_density_kg_m3=oed["bulk_density_kg_m3"])
             m_ratio = oed["constrained_modulus_Pa"] / TARGETS["M_Pa"]
             rho_ratio = oed["bulk_density_kg_m3"] / TARGETS["bulk_density_kg_m3"]
-            if abs(m_ratio - 1) < TOL["M_rel"] and abs(rho_ratio - 1) < TOL["rho_rel"]:
-                break
+            if rounds == 4 or (abs(m_ratio - 1) < TOL["M_rel"] and abs(rho_ratio - 1) < TOL["rho_rel"]):
+                break  # the 4th round measures the 3rd correction, in tolerance or not
             self.kn, self.rho = self.kn / m_ratio, self.rho / rho_ratio
-        else:
-            mat = self.material(self.kn, mu, eta, self.rho)
-            oed = self.oedometer(mat)
-            self.log("oedometer", mat, M_Pa=oed["constrained_modulus_Pa"], bulk_density_kg_m3=oed["bulk_density_kg_m3"])
         s = self.shear(mat)
         self.log("shear", mat, **s)
         self.trials.append((mat, oed, s))
@@ -215,7 +211,7 @@ class Driver:
             def friction(m_):
                 res = misfit(self.trial(m_, eta))[0]
                 if abs(res) < 1:
-                    raise Converged(m_)
+                    raise Converged
                 return res
             try:
                 self.solve(lambda: optimize.root_scalar(friction, bracket=FRICTION_BOUNDS, method="brentq", xtol=0.005))
@@ -225,7 +221,7 @@ class Driver:
             def shear_residuals(x):
                 res = misfit(self.trial(x[0], x[1]))
                 if all(abs(v) < 1 for v in res):
-                    raise Converged(x)
+                    raise Converged
                 return res
             bounds = ([0.01, ETA_BOUNDS[0]], [FRICTION_BOUNDS[1], ETA_BOUNDS[1]])
             self.solve(lambda: optimize.least_squares(shear_residuals, x0=[mu, eta], bounds=bounds, diff_step=0.3))
