@@ -16,11 +16,14 @@ least_squares on ((phi - 26) / 0.5 deg, (psi - 2) / 1 deg), bounded; at most 8 a
 The trial closest to the targets is written with its own measured values as
 [calibration.achieved]: nothing is rescaled after the shear tests.
 Every simulation is a run of calibration/oedometer.py or direct_shear.py (two concurrent
-single-thread processes by default) in runs/<family>/<parameter hash>/...; a run whose
-meta.json is complete is never redone, so the driver resumes after a kill.
+single-thread processes by default, shared by both families, which calibrate side by side: the
+rolling family's runs take a free slot first and the no-rolling runs fill the slots it leaves
+idle, as between its rounds of three oedometer runs) in runs/<family>/<parameter hash>/...; a
+run whose meta.json is complete is never redone, so the driver resumes after a kill.
 If a family cannot reach a target, the driver says so and writes the closest material.
 """
 import concurrent.futures as cf
+import contextlib
 import datetime
 import hashlib
 import json
@@ -28,6 +31,7 @@ import math
 import os
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -76,10 +80,37 @@ class BudgetSpent(Exception):
     evaluations of its finite-difference Jacobian against max_nfev)."""
 
 
+class Slots:
+    """At most n simulations at once across the families; a waiting run of a lower priority
+    number goes first. Which run takes a slot never changes a result, only when it is ready."""
+
+    def __init__(self, n):
+        self.free, self.waiting, self.cv = n, [], threading.Condition()
+
+    @contextlib.contextmanager
+    def take(self, priority):
+        with self.cv:
+            self.waiting.append(priority)
+            self.cv.wait_for(lambda: self.free > 0 and priority == min(self.waiting))
+            self.waiting.remove(priority)
+            self.free -= 1
+        try:
+            yield
+        finally:
+            with self.cv:
+                self.free += 1
+                self.cv.notify_all()
+
+
+PRIORITY = {"rolling": 0, "no-rolling": 1}
+"""The rolling family has the longer chain of trials (11 against 2 in the first calibration)."""
+
+
 class Driver:
-    def __init__(self, family, base, workdir, jobs, seed, quick):
+    def __init__(self, family, base, workdir, jobs, seed, quick, slots=None):
         self.family, self.base, self.work = family, base, Path(workdir) / family
         self.jobs, self.seed, self.quick = jobs, seed, quick
+        self.slots = slots or Slots(jobs)
         self.history, self.runs_done, self.runs_reused, self.sim_wall_s = [], 0, 0, 0.0
         self.work.mkdir(parents=True, exist_ok=True)
 
@@ -118,7 +149,8 @@ class Driver:
             seed = [] if "--seed" in extra else ["--seed", str(self.seed)]
             cmd = [PY, str(HERE / script), "--material", str(d / "material.toml"), "--out", str(out),
                    "--force"] + seed + extra
-            res = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
+            with self.slots.take(PRIORITY[self.family]):
+                res = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
             if res.returncode != 0:
                 raise RuntimeError(f"{script} failed in {out}: {res.stderr.strip().splitlines()[-1:]}")
             self.runs_done += 1
@@ -280,6 +312,42 @@ def verdict(achieved, rolling):
     return missed
 
 
+def calibrate_family(fam, path, args, slots):
+    """Calibrate one family with simulations in `slots`; write its material file to `path` and its history."""
+    t0 = time.time()
+    drv = Driver(fam, materials.load(Path(args.seeds) / f"corn-{fam}.toml"), args.workdir, args.jobs,
+                 args.seed, args.quick, slots)
+    final, achieved = drv.calibrate()
+    rolling = bool(final["rolling"]["enabled"])
+    missed = verdict(achieved, rolling)
+    note = "" if rolling else (f" (not fitted in this family: dilatancy {achieved['psi_deg']:.1f} deg and residual "
+                               f"{achieved['phi_residual_deg']:.1f} deg against the corn's 2 deg and ~26 deg)")
+    if final["contact"]["friction"] >= 0.999 * FRICTION_BOUNDS[1]:
+        note += (f"; friction at the search's upper bound {FRICTION_BOUNDS[1]:g}, ten times the paper's "
+                 "2D DEM value (0.1)")
+    final["calibration"] = {
+        "status": ("calibrated" if not missed else "closest reachable: " + "; ".join(missed)) + note,
+        "targets": {k: TARGETS[k] for k in ("phi_deg", "E_Pa", "M_Pa", "bulk_density_kg_m3")}
+        | ({"psi_deg": TARGETS["psi_deg"]} if rolling else {}),
+        "targets_source": SOURCE,
+        "normal_stresses_Pa": drv.stresses,
+        "method": "calibration/calibrate.py from calibration/seeds/: oedometer (M, bulk density; 3 seeds), "
+                  "direct shear (Mohr-Coulomb through the origin of the peaks of "
+                  f"{1 if args.quick else SHEAR_SEEDS}-seed mean curves)",
+        "date": datetime.date.today().isoformat(), "seed": args.seed,
+        "simulations_run": drv.runs_done, "simulations_reused": drv.runs_reused,
+        "wall_s": round(time.time() - t0, 1), "simulations_wall_s_sum": round(drv.sim_wall_s, 1),
+        "trials": len(drv.trials), "git_revision": records.git_revision(),
+        "achieved": achieved}
+    header = (f"Corn as 2D discs, {'with' if rolling else 'without'} rolling resistance.\n"
+              "Written by calibration/calibrate.py: do not edit by hand; re-run the calibration.")
+    records.atomic_write_text(path, materials.dumps(final, header))
+    cols = list(dict.fromkeys(k for h in drv.history for k in h))
+    records.write_csv(drv.work / "history.csv", cols, [[h.get(k, "") for k in cols] for h in drv.history])
+    print(f"[{fam}] {'all targets met' if not missed else 'TARGETS MISSED: ' + '; '.join(missed)}; "
+          f"{drv.runs_done} simulations run, {drv.runs_reused} reused, {time.time() - t0:.0f} s; wrote {path}", flush=True)
+
+
 def main(argv=None):
     ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--family", default="both", help="no-rolling, rolling or both")
@@ -299,39 +367,12 @@ def main(argv=None):
     paths = {f: Path(args.materials) / f"corn-{f}.toml" for f in families}
     if args.verify:
         return 0 if max(verify(f, paths[f], args) for f in families) == 0 else 1
-    bases = {f: materials.load(Path(args.seeds) / f"corn-{f}.toml") for f in families}
-    for fam in families:
-        t0 = time.time()
-        drv = Driver(fam, bases[fam], args.workdir, args.jobs, args.seed, args.quick)
-        final, achieved = drv.calibrate()
-        rolling = bool(final["rolling"]["enabled"])
-        missed = verdict(achieved, rolling)
-        note = "" if rolling else (f" (not fitted in this family: dilatancy {achieved['psi_deg']:.1f} deg and residual "
-                                   f"{achieved['phi_residual_deg']:.1f} deg against the corn's 2 deg and ~26 deg)")
-        if final["contact"]["friction"] >= 0.999 * FRICTION_BOUNDS[1]:
-            note += (f"; friction at the search's upper bound {FRICTION_BOUNDS[1]:g}, ten times the paper's "
-                     "2D DEM value (0.1)")
-        final["calibration"] = {
-            "status": ("calibrated" if not missed else "closest reachable: " + "; ".join(missed)) + note,
-            "targets": {k: TARGETS[k] for k in ("phi_deg", "E_Pa", "M_Pa", "bulk_density_kg_m3")}
-            | ({"psi_deg": TARGETS["psi_deg"]} if rolling else {}),
-            "targets_source": SOURCE,
-            "normal_stresses_Pa": drv.stresses,
-            "method": "calibration/calibrate.py from calibration/seeds/: oedometer (M, bulk density; 3 seeds), "
-                      "direct shear (Mohr-Coulomb through the origin of the peaks of "
-                      f"{1 if args.quick else SHEAR_SEEDS}-seed mean curves)",
-            "date": datetime.date.today().isoformat(), "seed": args.seed,
-            "simulations_run": drv.runs_done, "simulations_reused": drv.runs_reused,
-            "wall_s": round(time.time() - t0, 1), "simulations_wall_s_sum": round(drv.sim_wall_s, 1),
-            "trials": len(drv.trials), "git_revision": records.git_revision(),
-            "achieved": achieved}
-        header = (f"Corn as 2D discs, {'with' if rolling else 'without'} rolling resistance.\n"
-                  "Written by calibration/calibrate.py: do not edit by hand; re-run the calibration.")
-        records.atomic_write_text(paths[fam], materials.dumps(final, header))
-        cols = list(dict.fromkeys(k for h in drv.history for k in h))
-        records.write_csv(drv.work / "history.csv", cols, [[h.get(k, "") for k in cols] for h in drv.history])
-        print(f"[{fam}] {'all targets met' if not missed else 'TARGETS MISSED: ' + '; '.join(missed)}; "
-              f"{drv.runs_done} simulations run, {drv.runs_reused} reused, {time.time() - t0:.0f} s; wrote {paths[fam]}")
+    slots = Slots(args.jobs)
+    t0 = time.time()
+    with cf.ThreadPoolExecutor(len(families)) as pool:
+        for f in [pool.submit(calibrate_family, fam, paths[fam], args, slots) for fam in families]:
+            f.result()
+    print(f"calibration of {' and '.join(families)}: {time.time() - t0:.0f} s", flush=True)
     return 0
 
 

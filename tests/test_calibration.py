@@ -40,3 +40,33 @@ def test_tiny_calibration_writes_material_and_resumes(tmp_path):
     assert plots.returncode == 0, plots.stderr[-2000:]
     for name in ("shear.png", "oedometer.png", "calibration_path.png"):
         assert (tmp_path / "fig" / name).stat().st_size > 10_000
+
+
+def test_slots_bound_concurrency_and_serve_the_lower_priority_number_first():
+    import importlib.util
+    import threading
+    import time
+    spec = importlib.util.spec_from_file_location("calibrate", ROOT / "calibration/calibrate.py")
+    cal = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cal)
+    slots, order, running, peak = cal.Slots(1), [], [0], [0]
+    lock = threading.Lock()
+
+    def job(priority):
+        with slots.take(priority):
+            with lock:
+                running[0] += 1
+                peak[0] = max(peak[0], running[0])
+                order.append(priority)
+            time.sleep(0.05)
+            with lock:
+                running[0] -= 1
+
+    with slots.take(0):  # hold the only slot while both wait, the lower priority first
+        threads = [threading.Thread(target=job, args=(p,)) for p in (1, 0)]
+        for t in threads:
+            t.start()
+            time.sleep(0.05)
+    for t in threads:
+        t.join(5)
+    assert order == [0, 1] and peak[0] == 1
