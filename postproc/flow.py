@@ -1,4 +1,5 @@
-"""Flow-zone and surface measures from fill records (no YADE): free surface, PDR zones, shear band angle."""
+"""Bed, flow-zone and surface measures from fill records (no YADE): free surface, packing
+fraction, PDR zones, shear band angle."""
 import math
 
 import numpy as np
@@ -11,6 +12,16 @@ def free_surface(snap, bin_mm=None):
     k = np.floor(snap.x_mm / bin_mm).astype(int)
     top = (snap.y_mm + snap.r_mm).groupby(k).max()
     return (top.index.to_numpy() + 0.5) * bin_mm, top.to_numpy()
+
+
+def packing_fraction(snap, x_lo_mm, x_hi_mm, top_mm, bottom_mm):
+    """Return the area fraction of discs whose centres lie between top_mm and bottom_mm below the
+    mean free surface of x_lo_mm..x_hi_mm (whole disc areas: a layer many diameters deep)."""
+    x, y = free_surface(snap)
+    surface = y[(x >= x_lo_mm) & (x <= x_hi_mm)].mean()
+    sel = snap[(snap.x_mm >= x_lo_mm) & (snap.x_mm <= x_hi_mm)
+               & (snap.y_mm <= surface - top_mm) & (snap.y_mm > surface - bottom_mm)]
+    return float((math.pi * sel.r_mm ** 2).sum() / ((x_hi_mm - x_lo_mm) * (bottom_mm - top_mm)))
 
 
 def pdr_zones(pdr, moving=0.5, still=0.1):

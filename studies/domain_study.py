@@ -3,17 +3,26 @@
   /usr/bin/python3 studies/domain_study.py [--seeds 1 2] [--out runs/domain-study]
 
 Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3 % between the
-two beds. Both presets run with each seed (the seed makes the bed); the change is that of the
-seed means, with each seed's own change next to it. Writes <out>/domain-size.csv and
-<out>/domain-size.json (records only are read; runs resume, see studies/batch.py).
+two beds. Both presets run with each seed (the seed makes the bed: the two beds of one seed are
+different packings, so the seeds are not paired); the change is that of the seed means, with
+its standard error from the seeds' scatter, and "resolved" says whether the change +- 2
+standard errors lies inside the criterion. Each row also gives the bed's packing fraction
+25-125 mm below its surface along the drag path (the layer the tooth cuts), from the record of
+the bed before the drag, to tell bed preparation from boundaries. Writes <out>/domain-size.csv
+and <out>/domain-size.json (records only are read; runs resume, see studies/batch.py).
 """
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+from postproc.flow import packing_fraction  # noqa: E402
 from postproc.records import load_fill, windowed_mean  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import records  # noqa: E402
@@ -26,13 +35,16 @@ CRITERION = 0.03
 def row(name, folder):
     """Return one table row (SI units in the column names) from a fill record."""
     meta, force = load_fill(folder)
-    bed = meta["bed"]
+    bed, p = meta["bed"], meta["parameters"]
+    x0 = p["motion"]["start_x_m"] * 1e3
+    snap = pd.read_csv(Path(folder) / "snap_0mm.csv")
     return dict(run=name, length_m=bed["length_m"], depth_m=bed["depth_m"], seed=meta["seed"],
                 particles=meta["particles"], steps=meta["steps"], wall_s=round(meta["wall_s"], 1),
                 mean_draft_N_600_800=round(windowed_mean(force, "draft_N", *WINDOW_MM), 2),
                 mean_draft_N_400_600=round(windowed_mean(force, "draft_N", 400, 600), 2),
                 fill_kg_800=round(float(force.fill_mass_kg.iloc[-1]), 3),
-                bed_bulk_density_kg_m3=round(bed["bulk_density_kg_m3"], 1), surface_mm=round(bed["surface_m"] * 1e3, 1))
+                bed_bulk_density_kg_m3=round(bed["bulk_density_kg_m3"], 1), surface_mm=round(bed["surface_m"] * 1e3, 1),
+                packing_fraction_25_125mm=round(packing_fraction(snap, x0, x0 + p["run"]["distance_m"] * 1e3, 25, 125), 4))
 
 
 def main(argv=None):
@@ -46,18 +58,24 @@ def main(argv=None):
     rows = [row(run.name, run) for run in batch.fills(jobs)]
     cols = list(rows[0])
     records.write_csv(out / "domain-size.csv", cols, [[r[c] for c in cols] for r in rows])
-    mean = {p: sum(r["mean_draft_N_600_800"] for r in rows if r["run"].startswith(p + "-s")) / len(args.seeds)
-            for p in PRESETS}
+    draft = {p: np.array([r["mean_draft_N_600_800"] for r in rows if r["run"].startswith(p + "-s")]) for p in PRESETS}
+    mean = {p: float(v.mean()) for p, v in draft.items()}
     change = mean["domain-large"] / mean["default"] - 1
+    # standard error of a ratio of two independent means (first order)
+    rel_var = sum(v.var(ddof=1) / len(v) / v.mean() ** 2 for v in draft.values()) if len(args.seeds) > 1 else math.nan
+    change_se = (1 + change) * math.sqrt(rel_var)
     per_seed = {s: next(r for r in rows if r["run"] == f"domain-large-s{s}")["mean_draft_N_600_800"]
                 / next(r for r in rows if r["run"] == f"default-s{s}")["mean_draft_N_600_800"] - 1 for s in args.seeds}
-    verdict = dict(window_mm=WINDOW_MM, seeds=args.seeds, mean_draft_N=mean, change=change,
-                   change_per_seed=per_seed, criterion=CRITERION, met=abs(change) < CRITERION)
+    verdict = dict(window_mm=WINDOW_MM, seeds=args.seeds, mean_draft_N=mean,
+                   seed_sd_draft_N={p: float(v.std(ddof=1)) if len(v) > 1 else math.nan for p, v in draft.items()},
+                   change=change, change_standard_error=change_se, change_per_seed=per_seed, criterion=CRITERION,
+                   met=abs(change) < CRITERION, resolved=abs(change) + 2 * change_se < CRITERION)
     records.write_json(out / "domain-size.json", verdict)
     print(f"mean draft {WINDOW_MM[0]}-{WINDOW_MM[1]} mm: default {mean['default']:.1f} N, 25 % larger bed "
-          f"{mean['domain-large']:.1f} N: {change:+.1%} (per seed "
+          f"{mean['domain-large']:.1f} N: {change:+.1%} +- {change_se:.1%} (standard error; per seed "
           + ", ".join(f"{v:+.1%}" for v in per_seed.values())
-          + f"); criterion |change| < {CRITERION:.0%}: {'met' if verdict['met'] else 'NOT met'}")
+          + f"); criterion |change| < {CRITERION:.0%}: {'met' if verdict['met'] else 'NOT met'}"
+          f"{', and resolved (2 standard errors inside it)' if verdict['resolved'] else ', not resolved by these seeds'}")
     return 0
 
 

@@ -1,0 +1,26 @@
+"""Known answers of the record measures in postproc/flow.py (no YADE)."""
+import math
+
+import numpy as np
+import pandas as pd
+
+from postproc.flow import packing_fraction, shear_band_angle
+
+
+def lattice(r_mm, length_mm, height_mm):
+    """Return a square lattice of discs of radius r_mm touching each other (area fraction pi/4)."""
+    x, y = np.meshgrid(np.arange(r_mm, length_mm, 2 * r_mm), np.arange(r_mm, height_mm, 2 * r_mm))
+    return pd.DataFrame(dict(x_mm=x.ravel(), y_mm=y.ravel(), r_mm=r_mm))
+
+
+def test_packing_fraction_of_a_square_lattice_is_pi_over_4():
+    snap = lattice(5.0, 1000.0, 300.0)
+    assert abs(packing_fraction(snap, 0.0, 1000.0, 25, 125) - math.pi / 4) < 1e-9
+
+
+def test_shear_band_angle_finds_the_front_of_a_wedge():
+    snap = lattice(5.0, 600.0, 250.0)
+    for angle in (30.0, 45.0):
+        # grains left of a line rising from the tip (0, 0) at `angle` move, the rest stand still
+        pdr = snap.assign(pdr=np.where(snap.x_mm <= snap.y_mm / math.tan(math.radians(angle)), 1.0, 0.0))
+        assert abs(shear_band_angle(pdr, 0.0, 0.0) - angle) < 2.0  # one-diameter bands and lattice steps
