@@ -1,37 +1,74 @@
 """The study: fills without and with rolling resistance, each with its calibrated material,
-then the comparison report (postproc/compare.py).
+then the comparison report (postproc/compare.py) and the scatter over seeds.
 
-  /usr/bin/python3 studies/rolling_study.py [--preset default] [--out runs/rolling-study] [--seed N]
+  /usr/bin/python3 studies/rolling_study.py [--preset default] [--out runs/rolling-study] [--seeds 1 2 3]
 
-The two fills run as concurrent single-thread processes; a fill whose record is complete is
-reused and an interrupted one is resumed from its checkpoint, so the study can be killed and
-started again.
+Each seed makes its own bed for each material. The fills run as concurrent single-thread
+processes; a fill whose record is complete is reused and an interrupted one is resumed from its
+checkpoint, so the study can be killed and started again. The comparison's figures and report
+are those of the first seed (<out>/comparison); <out>/seeds.csv holds every seed's draft over
+the last quarter of the drag, fill and shear-band angle at the end, and <out>/seeds.json the
+seed means, their standard deviations and the draft ratio (rolling / no rolling) with its
+standard error (records only are read).
 """
 import argparse
+import math
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+from postproc.compare import summarise  # noqa: E402
 from studies import batch  # noqa: E402
+from yade_scripts import records  # noqa: E402
 
 MATERIALS = {"no-rolling": ROOT / "calibration/materials/corn-no-rolling.toml",
              "rolling": ROOT / "calibration/materials/corn-rolling.toml"}
+FEATURES = ("mean_draft_N_last_quarter", "fill_mass_kg_end", "shear_band_deg_800mm")
+
+
+def seed_table(runs, seeds, out):
+    """Write seeds.csv and seeds.json from the fill records {(material, seed): folder}; return the summary."""
+    rows = []
+    for s in seeds:
+        feats = {name: summarise(runs[name, s])[2] for name in MATERIALS}
+        rows.append([s] + [feats[name].get(f, math.nan) for name in MATERIALS for f in FEATURES])
+    cols = ["seed"] + [f"{f}_{name}" for name in MATERIALS for f in FEATURES]
+    records.write_csv(out / "seeds.csv", cols, rows)
+    table = np.array(rows, float)
+    mean, sd = table.mean(axis=0), table.std(axis=0, ddof=1) if len(seeds) > 1 else np.full(len(cols), math.nan)
+    col = {c: i for i, c in enumerate(cols)}
+    a, b = (col[f"mean_draft_N_last_quarter_{n}"] for n in MATERIALS)
+    ratio = mean[b] / mean[a]
+    # standard error of a ratio of two independent means (first order): the beds differ per material
+    ratio_se = ratio * math.sqrt((sd[a] / mean[a]) ** 2 / len(seeds) + (sd[b] / mean[b]) ** 2 / len(seeds))
+    summary = dict(seeds=list(seeds), mean={c: float(mean[i]) for c, i in col.items() if c != "seed"},
+                   seed_sd={c: float(sd[i]) for c, i in col.items() if c != "seed"},
+                   draft_ratio_rolling_to_no_rolling=float(ratio), draft_ratio_standard_error=float(ratio_se))
+    records.write_json(out / "seeds.json", summary)
+    print(f"draft over the last quarter, {len(seeds)} seeds: no rolling {mean[a]:.1f} +- {sd[a]:.1f} N, rolling "
+          f"{mean[b]:.1f} +- {sd[b]:.1f} N (seed sd); ratio {ratio:.3f} +- {ratio_se:.3f} (standard error)")
+    return summary
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--preset", default="default")
-    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1])
     ap.add_argument("--out", default=str(ROOT / "runs" / "rolling-study"))
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    runs = batch.fills({out / name: ["--preset", args.preset, "--seed", args.seed, "--material", mat]
-                        for name, mat in MATERIALS.items()})
-    subprocess.run(["/usr/bin/python3", str(ROOT / "postproc/compare.py"), *map(str, runs), "--out",
+    jobs = {(name, s): out / f"{name}-s{s}" for s in args.seeds for name in MATERIALS}
+    batch.fills({run: ["--preset", args.preset, "--seed", s, "--material", MATERIALS[name]]
+                 for (name, s), run in jobs.items()})
+    first = [jobs[name, args.seeds[0]] for name in MATERIALS]
+    subprocess.run(["/usr/bin/python3", str(ROOT / "postproc/compare.py"), *map(str, first), "--out",
                     str(out / "comparison")], check=True)
+    seed_table(jobs, args.seeds, out)
 
 
 if __name__ == "__main__":
