@@ -15,6 +15,12 @@ from . import engines, materials
 CACHE_DIR = Path(os.environ.get("CORN_DEM_CACHE", Path(__file__).resolve().parents[1] / ".cache" / "beds"))
 SETTLE = {"unbalanced_max": 0.01, "ke_ratio_max": 1e-4, "t_min_s": 0.3, "t_max_s": 10.0}
 """Settled when unbalanced force ratio < unbalanced_max and kinetic energy / (N m g d) < ke_ratio_max."""
+OVERFILL = 1.2
+"""A bed is rained 20 % deeper than asked, settled, struck off flat at the asked depth and settled
+again. Rained and settled as it falls, a surface domes by +-10 mm and drops by up to 40 mm within
+0.3 m of the end walls, more in a longer and deeper bed (measured on 1.7 x 0.30 and 2.125 x 0.375 m
+beds); the prescribed path's depth of cut followed it, 94-97 mm at 700 mm of drag on the one
+against 99-105 mm on the other, and the draft with it (as depth squared)."""
 
 
 def radius_range(mat):
@@ -90,7 +96,7 @@ def bed_key(mat, length, depth, seed):
     from .runtime import yade_version
     src = b"".join(Path(m.__file__).read_bytes() for m in (materials, engines)) + Path(__file__).read_bytes()
     spec = {k: mat[k] for k in ("contact", "rolling", "particles")}
-    spec.update(length=length, depth=depth, seed=seed, settle=SETTLE, yade=yade_version(),
+    spec.update(length=length, depth=depth, seed=seed, settle=SETTLE, overfill=OVERFILL, yade=yade_version(),
                 code=hashlib.sha256(src).hexdigest())
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
 
@@ -125,15 +131,30 @@ def grains(O):
     return [b for b in O.bodies if isinstance(b.shape, Sphere)]
 
 
-def surface_height(O, x_lo, x_hi):
-    """Return the mean height (m) of the topmost grain tops in 1-diameter columns between x_lo and x_hi."""
+def column_tops(O, x_lo, x_hi):
+    """Return the heights (m) of the highest grain top in each column one mean diameter wide
+    between x_lo and x_hi (grain centres)."""
+    gs = [b for b in grains(O) if x_lo <= b.state.pos[0] <= x_hi]
+    width = 2 * sum(b.shape.radius for b in gs) / len(gs)
     cols = {}
-    for b in grains(O):
-        x, y = b.state.pos[0], b.state.pos[1]
-        if x_lo <= x <= x_hi:
-            k = int((x - x_lo) / (2 * b.shape.radius))
-            cols[k] = max(cols.get(k, -1e9), y + b.shape.radius)
-    return sum(cols.values()) / len(cols)
+    for b in gs:
+        k = int((b.state.pos[0] - x_lo) / width)
+        cols[k] = max(cols.get(k, -math.inf), b.state.pos[1] + b.shape.radius)
+    return list(cols.values())
+
+
+def surface_height(O, x_lo, x_hi):
+    """Return the mean height (m) of the column tops between x_lo and x_hi."""
+    tops = column_tops(O, x_lo, x_hi)
+    return sum(tops) / len(tops)
+
+
+def strike_off(O, height):
+    """Erase the grains whose tops are above `height` (m), as a rig's bin is levelled; return how many."""
+    doomed = [b.id for b in grains(O) if b.state.pos[1] + b.shape.radius > height]
+    for i in doomed:
+        O.bodies.erase(i)
+    return len(doomed)
 
 
 def bulk_density(O, mat, x_lo, x_hi, y_lo, y_hi):
@@ -145,9 +166,9 @@ def bulk_density(O, mat, x_lo, x_hi, y_lo, y_hi):
 
 def make_bed(O, mat, length, depth, seed, log=print, cache=True):
     """Build (or load from the cache, unless cache=False) a bed rained into a box of `length`
-    x (3 depth) and settled.
+    x (3 depth), settled, struck off flat at `depth` and settled again (OVERFILL).
 
-    The number of grains fills `depth` at a packing fraction of 0.82. Returns a dict with
+    The number of grains rained fills OVERFILL x depth at a packing fraction of 0.82. Returns a dict with
     grain and steel material ids, wall ids, surface height, bulk density and the cache key.
     """
     key = bed_key(mat, length, depth, seed)
@@ -179,15 +200,22 @@ def _settle_bed(O, mat, length, depth, seed, key, log):
     walls = add_box_walls(O, steel_id, [(0.5 * length, -wall, 0.5 * length + 2 * wall, wall),
                                         (-wall, 1.5 * depth, wall, 1.5 * depth + wall),
                                         (length + wall, 1.5 * depth, wall, 1.5 * depth + wall)], t)
-    n = len(rain(O, mat, grain_id, 0.0, length, 0.0, depth, seed))
+    n = len(rain(O, mat, grain_id, 0.0, length, 0.0, OVERFILL * depth, seed))
     O.engines = engines.standard(mat, grain_id, steel_id)
     O.dt = stable_dt(mat)
+    settle(O, n, mat, log)
+    lowest = min(column_tops(O, 2 * wall, length - 2 * wall))
+    if lowest < depth:
+        raise RuntimeError(f"rained bed too low to strike off at {depth:.3f} m: a column tops out at {lowest:.3f} m "
+                           f"(raise packing.OVERFILL, now {OVERFILL})")
+    struck = strike_off(O, depth)
+    n -= struck
     t_settle, unb, ke = settle(O, n, mat, log)
     surf = surface_height(O, 2 * wall, length - 2 * wall)
     rho = bulk_density(O, mat, 0.1 * length, 0.9 * length, 3 * r, surf - 3 * r)
-    info = dict(key=key, grains=n, length_m=length, depth_m=depth, seed=seed, grain_mat=grain_id,
-                steel_mat=steel_id, walls=walls, surface_m=surf, bulk_density_kg_m3=rho,
+    info = dict(key=key, grains=n, struck_off=struck, overfill=OVERFILL, length_m=length, depth_m=depth, seed=seed,
+                grain_mat=grain_id, steel_mat=steel_id, walls=walls, surface_m=surf, bulk_density_kg_m3=rho,
                 settle_time_s=t_settle, settle_unbalanced=unb, settle_ke_ratio=ke, settle_criterion=SETTLE)
-    log(f"bed: {n} grains settled in {t_settle:.2f} s simulated (unbalanced {unb:.3g}, "
+    log(f"bed: {n} grains ({struck} struck off) settled in {t_settle:.2f} s simulated (unbalanced {unb:.3g}, "
         f"ke ratio {ke:.2g}); surface {surf * 1e3:.1f} mm, bulk density {rho:.0f} kg/m3")
     return info
