@@ -7,8 +7,9 @@ two beds. Both presets run with each seed (the seed makes the bed: the two beds 
 different packings, so the seeds are not paired); the change is that of the seed means, with
 its standard error from the seeds' scatter, and "resolved" says whether the change +- 2
 standard errors lies inside the criterion. Each row also gives the bed's packing fraction
-25-125 mm below its surface along the drag path (the layer the tooth cuts), from the record of
-the bed before the drag, to tell bed preparation from boundaries. Writes <out>/domain-size.csv
+25-125 mm below its surface along the drag path (the layer the tooth cuts) and the tooth's depth
+below that surface at 700 mm of drag, both from the records of the bed before the drag, to tell
+bed preparation from boundaries. Writes <out>/domain-size.csv
 and <out>/domain-size.json (records only are read; runs resume, see studies/batch.py).
 """
 import argparse
@@ -22,7 +23,7 @@ import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from postproc.flow import packing_fraction  # noqa: E402
+from postproc.flow import free_surface, packing_fraction  # noqa: E402
 from postproc.records import load_fill, windowed_mean  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import records  # noqa: E402
@@ -38,13 +39,17 @@ def row(name, folder):
     bed, p = meta["bed"], meta["parameters"]
     x0 = p["motion"]["start_x_m"] * 1e3
     snap = pd.read_csv(Path(folder) / "snap_0mm.csv")
+    x1 = x0 + p["run"]["distance_m"] * 1e3
+    xs, ys = free_surface(snap)
+    tip = force.iloc[(force.disp_mm - 700).abs().argmin()]
     return dict(run=name, length_m=bed["length_m"], depth_m=bed["depth_m"], seed=meta["seed"],
                 particles=meta["particles"], steps=meta["steps"], wall_s=round(meta["wall_s"], 1),
                 mean_draft_N_600_800=round(windowed_mean(force, "draft_N", *WINDOW_MM), 2),
                 mean_draft_N_400_600=round(windowed_mean(force, "draft_N", 400, 600), 2),
                 fill_kg_800=round(float(force.fill_mass_kg.iloc[-1]), 3),
                 bed_bulk_density_kg_m3=round(bed["bulk_density_kg_m3"], 1), surface_mm=round(bed["surface_m"] * 1e3, 1),
-                packing_fraction_25_125mm=round(packing_fraction(snap, x0, x0 + p["run"]["distance_m"] * 1e3, 25, 125), 4))
+                packing_fraction_25_125mm=round(packing_fraction(snap, x0, x1, 25, 125), 4),
+                cut_depth_mm_700=round(float(ys[(xs >= x0) & (xs <= x1)].mean() - tip.bucket_y_mm), 1))
 
 
 def main(argv=None):
