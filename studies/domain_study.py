@@ -25,6 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from postproc.flow import free_surface, packing_fraction  # noqa: E402
 from postproc.records import load_fill, windowed_mean  # noqa: E402
+from postproc.stats import ratio_of_means  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import records  # noqa: E402
 
@@ -65,10 +66,8 @@ def main(argv=None):
     records.write_csv(out / "domain-size.csv", cols, [[r[c] for c in cols] for r in rows])
     draft = {p: np.array([r["mean_draft_N_600_800"] for r in rows if r["run"].startswith(p + "-s")]) for p in PRESETS}
     mean = {p: float(v.mean()) for p, v in draft.items()}
-    change = mean["domain-large"] / mean["default"] - 1
-    # standard error of a ratio of two independent means (first order)
-    rel_var = sum(v.var(ddof=1) / len(v) / v.mean() ** 2 for v in draft.values()) if len(args.seeds) > 1 else math.nan
-    change_se = (1 + change) * math.sqrt(rel_var)
+    ratio, change_se = ratio_of_means(draft["default"], draft["domain-large"])
+    change = ratio - 1
     per_seed = {s: next(r for r in rows if r["run"] == f"domain-large-s{s}")["mean_draft_N_600_800"]
                 / next(r for r in rows if r["run"] == f"default-s{s}")["mean_draft_N_600_800"] - 1 for s in args.seeds}
     verdict = dict(window_mm=WINDOW_MM, seeds=args.seeds, mean_draft_N=mean,

@@ -22,6 +22,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from postproc.compare import summarise  # noqa: E402
+from postproc.stats import ratio_of_means  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import records  # noqa: E402
 
@@ -42,9 +43,7 @@ def seed_table(runs, seeds, out):
     mean, sd = table.mean(axis=0), table.std(axis=0, ddof=1) if len(seeds) > 1 else np.full(len(cols), math.nan)
     col = {c: i for i, c in enumerate(cols)}
     a, b = (col[f"mean_draft_N_last_quarter_{n}"] for n in MATERIALS)
-    ratio = mean[b] / mean[a]
-    # standard error of a ratio of two independent means (first order): the beds differ per material
-    ratio_se = ratio * math.sqrt((sd[a] / mean[a]) ** 2 / len(seeds) + (sd[b] / mean[b]) ** 2 / len(seeds))
+    ratio, ratio_se = ratio_of_means(table[:, a], table[:, b])  # independent: each material has its own beds
     summary = dict(seeds=list(seeds), mean={c: float(mean[i]) for c, i in col.items() if c != "seed"},
                    seed_sd={c: float(sd[i]) for c, i in col.items() if c != "seed"},
                    draft_ratio_rolling_to_no_rolling=float(ratio), draft_ratio_standard_error=float(ratio_se))

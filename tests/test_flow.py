@@ -1,4 +1,4 @@
-"""Known answers of the record measures in postproc/flow.py (no YADE)."""
+"""Known answers of the record measures in postproc/flow.py and postproc/stats.py (no YADE)."""
 import math
 
 import numpy as np
@@ -24,3 +24,11 @@ def test_shear_band_angle_finds_the_front_of_a_wedge():
         # grains left of a line rising from the tip (0, 0) at `angle` move, the rest stand still
         pdr = snap.assign(pdr=np.where(snap.x_mm <= snap.y_mm / math.tan(math.radians(angle)), 1.0, 0.0))
         assert abs(shear_band_angle(pdr, 0.0, 0.0) - angle) < 2.0  # one-diameter bands and lattice steps
+
+
+def test_ratio_of_means_and_its_standard_error():
+    from postproc.stats import ratio_of_means
+    r, se = ratio_of_means([9.0, 11.0], [18.0, 22.0])
+    # means 10 and 20 with standard errors 1 and 2: both 10 % relative, so 2 * sqrt(0.1^2 + 0.1^2)
+    assert r == 2.0 and abs(se - 2 * math.sqrt(0.02)) < 1e-12
+    assert math.isnan(ratio_of_means([10.0], [20.0])[1])
