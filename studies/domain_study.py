@@ -6,7 +6,7 @@ Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3
 two beds. Both presets run with each seed (the seed makes the bed: the two beds of one seed are
 different packings, so the seeds are not paired); the change is that of the seed means, with
 its standard error from the seeds' scatter, and "resolved" says whether the change +- 2
-standard errors lies inside the criterion. Each row also gives the bed's packing fraction
+standard errors lies inside the criterion (the message also says when it lies outside). Each row also gives the bed's packing fraction
 25-125 mm below its surface along the drag path (the layer the tooth cuts) and the tooth's depth
 below that surface at 700 mm of drag, both from the records of the bed before the drag, to tell
 bed preparation from boundaries. Writes <out>/domain-size.csv
@@ -79,7 +79,9 @@ def main(argv=None):
           f"{mean['domain-large']:.1f} N: {change:+.1%} +- {change_se:.1%} (standard error; per seed "
           + ", ".join(f"{v:+.1%}" for v in per_seed.values())
           + f"); criterion |change| < {CRITERION:.0%}: {'met' if verdict['met'] else 'NOT met'}"
-          f"{', and resolved (2 standard errors inside it)' if verdict['resolved'] else ', not resolved by these seeds'}")
+          + (", within it by 2 standard errors" if verdict["resolved"] else
+             ", outside it by 2 standard errors" if abs(change) - 2 * change_se >= CRITERION else
+             ", not resolved by these seeds"))
     return 0
 
 
