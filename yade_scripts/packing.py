@@ -1,4 +1,4 @@
-"""Particles and beds: size distribution, disc bodies, rained and settled beds (cached on disk).
+"""Particles and beds: size distribution, disc bodies, rained, struck-off and settled beds (cached on disk).
 
 Size distribution: diameters uniform in d_mean (1 +- d_spread) (YADE makeCloud's rRelFuzz),
 seeded. The corn of the reference study has grains of about 10 mm; its spread is not
@@ -19,8 +19,9 @@ OVERFILL = 1.2
 """A bed is rained 20 % deeper than asked, settled, struck off flat at the asked depth and settled
 again. Rained and settled as it falls, a surface domes by +-10 mm and drops by up to 40 mm within
 0.3 m of the end walls, more in a longer and deeper bed (measured on 1.7 x 0.30 and 2.125 x 0.375 m
-beds); the prescribed path's depth of cut followed it, 94-97 mm at 700 mm of drag on the one
-against 99-105 mm on the other, and the draft with it (as depth squared)."""
+beds); the prescribed path's depth of cut followed it, 94-99 mm at 700 mm of drag on the one
+against 99-103 mm on the other (studies/results/domain-size-1.7x0.30-unlevelled.csv), and the
+draft with it (as depth squared)."""
 
 
 def radius_range(mat):
