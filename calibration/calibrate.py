@@ -8,7 +8,7 @@ modulus 3.07 MPa (E 2.76 MPa, nu 0.2), bulk density 778 kg/m3, and for the rolli
 the dilatancy angle 2 deg. Each trial (a friction, and a rolling coefficient) is one material:
   - density and stiffness from the oedometer (3 seeds): rho_p scaled by 778 / bulk density
     and kn by M_t / M (the deposit is fixed, so both are nearly proportional), re-run until
-    within 1 % and 3 % (at most 3 runs);
+    within 1 % and 3 % (at most 4 rounds of runs);
   - the direct shear tests (1, 2, 4 kPa, 2 seeds each) on that material.
 The trials are chosen by scipy: no rolling, particle friction by root_scalar (brentq on
 [0.1, 1.0]) until |phi - 26| < 0.5 deg; rolling, friction and rolling coefficient by
@@ -204,12 +204,13 @@ class Driver:
 
     # -- the calibration -------------------------------------------------------------------
     def trial(self, mu, eta):
-        """Return (material, oedometer means, shear envelope) of a friction and rolling coefficient.
+        """Run the trial of a friction and rolling coefficient; append (material, oedometer means,
+        shear envelope) to self.trials and return the shear envelope.
 
         Density and kn are set first: every sample is deposited alike (apparatus.DEPOSIT), so the
         bulk density is proportional to the particle density and M nearly to kn; one oedometer
-        run gives the correction, the next one checks it (at most 3). The shear tests then run on
-        the corrected material, so a trial's values all belong to one material."""
+        round gives the correction, the next one checks it (at most 4 rounds). The shear tests
+        then run on the corrected material, so a trial's values all belong to one material."""
         if len(self.trials) >= (2 if self.quick else MAX_TRIALS[self.family]):
             raise BudgetSpent
         for rounds in range(1, 5):

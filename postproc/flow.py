@@ -14,11 +14,16 @@ def free_surface(snap, bin_mm=None):
     return (top.index.to_numpy() + 0.5) * bin_mm, top.to_numpy()
 
 
+def mean_surface(snap, x_lo_mm, x_hi_mm):
+    """Return the mean height (mm) of the free surface between x_lo_mm and x_hi_mm."""
+    x, y = free_surface(snap)
+    return float(y[(x >= x_lo_mm) & (x <= x_hi_mm)].mean())
+
+
 def packing_fraction(snap, x_lo_mm, x_hi_mm, top_mm, bottom_mm):
     """Return the area fraction of discs whose centres lie between top_mm and bottom_mm below the
     mean free surface of x_lo_mm..x_hi_mm (whole disc areas: a layer many diameters deep)."""
-    x, y = free_surface(snap)
-    surface = y[(x >= x_lo_mm) & (x <= x_hi_mm)].mean()
+    surface = mean_surface(snap, x_lo_mm, x_hi_mm)
     sel = snap[(snap.x_mm >= x_lo_mm) & (snap.x_mm <= x_hi_mm)
                & (snap.y_mm <= surface - top_mm) & (snap.y_mm > surface - bottom_mm)]
     return float((math.pi * sel.r_mm ** 2).sum() / ((x_hi_mm - x_lo_mm) * (bottom_mm - top_mm)))

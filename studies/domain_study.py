@@ -23,7 +23,7 @@ import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from postproc.flow import free_surface, packing_fraction  # noqa: E402
+from postproc.flow import mean_surface, packing_fraction  # noqa: E402
 from postproc.records import load_fill, windowed_mean  # noqa: E402
 from postproc.stats import ratio_of_means  # noqa: E402
 from studies import batch  # noqa: E402
@@ -41,7 +41,6 @@ def row(name, folder):
     x0 = p["motion"]["start_x_m"] * 1e3
     snap = pd.read_csv(Path(folder) / "snap_0mm.csv")
     x1 = x0 + p["run"]["distance_m"] * 1e3
-    xs, ys = free_surface(snap)
     tip = force.iloc[(force.disp_mm - 700).abs().argmin()]
     return dict(run=name, length_m=bed["length_m"], depth_m=bed["depth_m"], seed=meta["seed"],
                 particles=meta["particles"], steps=meta["steps"], wall_s=round(meta["wall_s"], 1),
@@ -50,7 +49,7 @@ def row(name, folder):
                 fill_kg_800=round(float(force.fill_mass_kg.iloc[-1]), 3),
                 bed_bulk_density_kg_m3=round(bed["bulk_density_kg_m3"], 1), surface_mm=round(bed["surface_m"] * 1e3, 1),
                 packing_fraction_25_125mm=round(packing_fraction(snap, x0, x1, 25, 125), 4),
-                cut_depth_mm_700=round(float(ys[(xs >= x0) & (xs <= x1)].mean() - tip.bucket_y_mm), 1))
+                cut_depth_mm_700=round(mean_surface(snap, x0, x1) - float(tip.bucket_y_mm), 1))
 
 
 def main(argv=None):
