@@ -3,7 +3,8 @@
 Assumptions of the scene (sources in the preset, material file and modules):
   - 2D layer of discs, thickness t = mean diameter; forces scaled to the rig's 200 mm width.
   - bed rained under gravity into a steel box and settled (packing.SETTLE); cached on disk;
-  - rigid bucket of facets (bucket.py) with the tooth engaged at the start;
+  - rigid bucket of facets (bucket.py) with the tooth engaged at the start, `engage_m` below the
+    bed's mean surface (packing: column tops over the whole struck-off bed);
   - constant horizontal drag speed, vertical motion prescribed (default) or free (motion.py);
   - fixed time step packing.stable_dt with the preset's safety factor; Cundall damping from the material file;
   - records sampled by displacement; PDR over `pdr_step_m` after every snapshot mark.
@@ -124,7 +125,9 @@ class FillRun:
         bed, mo = self.cfg["bed"], self.cfg["motion"]
         self.bed = packing.make_bed(O, self.mat, bed["length_m"], bed["depth_m"], bed["seed"], log=self.log)
         x0 = mo["start_x_m"]
-        surf = packing.surface_height(O, x0 - bucket_mod.length(self.cfg["bucket"]), x0 + 0.05)
+        # the levelled bed's mean surface (column tops over the whole bed): a local measure near
+        # the start scatters by 1-2 mm, and 1 mm of cut depth is about 2.4 % of the draft
+        surf = self.bed["surface_m"]
         self.start = (x0, surf - mo["engage_m"])
         bk = bucket_mod.Bucket.build(O, self.cfg["bucket"], self.bed["steel_mat"], self.start, self.t)
         removed = self._clear_bucket(O, bk)
