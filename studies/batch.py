@@ -1,7 +1,9 @@
 """Running fills as concurrent single-thread processes that resume: shared by the studies.
 
 A fill whose record is complete is reused, an interrupted one resumes from its checkpoint,
-anything else starts afresh; so a study can be killed and started again.
+anything else starts afresh; so a study can be killed and started again. Fills are named by
+what makes them (`run_name`) in one folder shared by the studies (FILLS), so a fill two studies
+need (the domain study's default is the rolling study's no-rolling fill) runs once.
 """
 import concurrent.futures as cf
 import subprocess
@@ -12,6 +14,18 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 from yade_scripts import records  # noqa: E402
+
+FILLS = ROOT / "runs" / "fills"
+
+
+def run_name(preset, material, seed):
+    """Return the folder name of the fill of `preset` with the material file `material` and `seed`."""
+    return f"{preset}-{Path(material).stem}-s{seed}"
+
+
+def fill_args(preset, material, seed):
+    """Return the fill.py arguments of that fill (no figures: the studies draw their own)."""
+    return ["--preset", preset, "--material", material, "--seed", seed, "--no-figures"]
 
 
 def fill(run, args):

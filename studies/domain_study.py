@@ -1,6 +1,6 @@
 """Domain-size check: the default fill and the same fill on a bed 25 % longer and 25 % deeper.
 
-  /usr/bin/python3 studies/domain_study.py [--seeds 1 2] [--out runs/domain-study]
+  /usr/bin/python3 studies/domain_study.py [--seeds 1 2] [--out runs/domain-study] [--runs runs/fills]
 
 Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3 % between the
 two beds. Both presets run with each seed (the seed makes the bed: the two beds of one seed are
@@ -10,7 +10,8 @@ standard errors lies inside the criterion (the message also says when it lies ou
 25-125 mm below its surface along the drag path (the layer the tooth cuts) and the tooth's depth
 below that surface at 700 mm of drag, both from the records of the bed before the drag, to tell
 bed preparation from boundaries. Writes <out>/domain-size.csv
-and <out>/domain-size.json (records only are read; runs resume, see studies/batch.py).
+and <out>/domain-size.json (records only are read; the fills live in --runs and resume, see
+studies/batch.py; the larger beds run first, so the two cores finish together).
 """
 import argparse
 import json
@@ -30,11 +31,12 @@ from studies import batch  # noqa: E402
 from yade_scripts import records  # noqa: E402
 
 PRESETS = ("default", "domain-large")
+MATERIAL = ROOT / "calibration/materials/corn-no-rolling.toml"  # the default preset's
 WINDOW_MM = (600, 800)
 CRITERION = 0.03
 
 
-def row(name, folder):
+def row(preset, folder):
     """Return one table row (SI units in the column names) from a fill record."""
     meta, force = load_fill(folder)
     bed, p = meta["bed"], meta["parameters"]
@@ -42,7 +44,7 @@ def row(name, folder):
     snap = pd.read_csv(Path(folder) / "snap_0mm.csv")
     x1 = x0 + p["run"]["distance_m"] * 1e3
     tip = force.iloc[(force.disp_mm - 700).abs().argmin()]
-    return dict(run=name, length_m=bed["length_m"], depth_m=bed["depth_m"], seed=meta["seed"],
+    return dict(preset=preset, run=Path(folder).name, length_m=bed["length_m"], depth_m=bed["depth_m"], seed=meta["seed"],
                 particles=meta["particles"], steps=meta["steps"], wall_s=round(meta["wall_s"], 1),
                 mean_draft_N_600_800=round(windowed_mean(force, "draft_N", *WINDOW_MM), 2),
                 mean_draft_N_400_600=round(windowed_mean(force, "draft_N", 400, 600), 2),
@@ -55,20 +57,23 @@ def row(name, folder):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--out", default=str(ROOT / "runs" / "domain-study"))
+    ap.add_argument("--out", default=str(ROOT / "runs" / "domain-study"), help="folder of the summary")
+    ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with other studies)")
     args = ap.parse_args(argv)
-    out = Path(args.out)
+    out, runs = Path(args.out), Path(args.runs)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = {out / f"{p}-s{s}": ["--preset", p, "--seed", s, "--no-figures"] for s in args.seeds for p in PRESETS}
-    rows = [row(run.name, run) for run in batch.fills(jobs)]
+    runs.mkdir(parents=True, exist_ok=True)
+    cases = [(p, s) for p in reversed(PRESETS) for s in args.seeds]
+    jobs = {runs / batch.run_name(p, MATERIAL, s): batch.fill_args(p, MATERIAL, s) for p, s in cases}
+    rows = [row(p, run) for (p, _), run in zip(cases, batch.fills(jobs))]
     cols = list(rows[0])
     records.write_csv(out / "domain-size.csv", cols, [[r[c] for c in cols] for r in rows])
-    draft = {p: np.array([r["mean_draft_N_600_800"] for r in rows if r["run"].startswith(p + "-s")]) for p in PRESETS}
+    draft = {p: np.array([r["mean_draft_N_600_800"] for r in rows if r["preset"] == p]) for p in PRESETS}
     mean = {p: float(v.mean()) for p, v in draft.items()}
     ratio, change_se = ratio_of_means(draft["default"], draft["domain-large"])
     change = ratio - 1
-    per_seed = {s: next(r for r in rows if r["run"] == f"domain-large-s{s}")["mean_draft_N_600_800"]
-                / next(r for r in rows if r["run"] == f"default-s{s}")["mean_draft_N_600_800"] - 1 for s in args.seeds}
+    by_case = {(r["preset"], r["seed"]): r["mean_draft_N_600_800"] for r in rows}
+    per_seed = {s: by_case["domain-large", s] / by_case["default", s] - 1 for s in args.seeds}
     verdict = dict(window_mm=WINDOW_MM, seeds=args.seeds, mean_draft_N=mean,
                    seed_sd_draft_N={p: float(v.std(ddof=1)) if len(v) > 1 else math.nan for p, v in draft.items()},
                    change=change, change_standard_error=change_se, change_per_seed=per_seed, criterion=CRITERION,

@@ -2,10 +2,12 @@
 then the comparison report (postproc/compare.py) and the scatter over seeds.
 
   /usr/bin/python3 studies/rolling_study.py [--preset default] [--out runs/rolling-study] [--seeds 1 2 3]
+                                            [--runs runs/fills]
 
 Each seed makes its own bed for each material. The fills run as concurrent single-thread
 processes; a fill whose record is complete is reused and an interrupted one is resumed from its
-checkpoint, so the study can be killed and started again. The comparison's figures and report
+checkpoint, so the study can be killed and started again; the fills live in --runs, shared with
+the domain study (its default fills are this study's no-rolling ones). The comparison's figures and report
 are those of the first seed (<out>/comparison); <out>/seeds.csv holds every seed's draft over
 the last quarter of the drag, fill and shear-band angle at the end, and <out>/seeds.json the
 seed means, their standard deviations and the draft ratio (rolling / no rolling) with its
@@ -57,13 +59,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--preset", default="default")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1])
-    ap.add_argument("--out", default=str(ROOT / "runs" / "rolling-study"))
+    ap.add_argument("--out", default=str(ROOT / "runs" / "rolling-study"), help="folder of the comparison")
+    ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with other studies)")
     args = ap.parse_args()
-    out = Path(args.out)
+    out, runs = Path(args.out), Path(args.runs)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = {(name, s): out / f"{name}-s{s}" for s in args.seeds for name in MATERIALS}
-    batch.fills({run: ["--preset", args.preset, "--seed", s, "--material", MATERIALS[name]]
-                 for (name, s), run in jobs.items()})
+    runs.mkdir(parents=True, exist_ok=True)
+    jobs = {(name, s): runs / batch.run_name(args.preset, MATERIALS[name], s) for s in args.seeds for name in MATERIALS}
+    batch.fills({run: batch.fill_args(args.preset, MATERIALS[name], s) for (name, s), run in jobs.items()})
     first = [jobs[name, args.seeds[0]] for name in MATERIALS]
     subprocess.run(["/usr/bin/python3", str(ROOT / "postproc/compare.py"), *map(str, first), "--out",
                     str(out / "comparison")], check=True)
