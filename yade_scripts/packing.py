@@ -13,8 +13,11 @@ from pathlib import Path
 from . import engines, materials
 
 CACHE_DIR = Path(os.environ.get("CORN_DEM_CACHE", Path(__file__).resolve().parents[1] / ".cache" / "beds"))
-SETTLE = {"unbalanced_max": 0.01, "ke_ratio_max": 1e-4, "t_min_s": 0.3, "t_max_s": 10.0}
-"""Settled when unbalanced force ratio < unbalanced_max and kinetic energy / (N m g d) < ke_ratio_max."""
+SETTLE = {"unbalanced_max": 0.01, "ke_ratio_max": 1e-4, "t_min_s": 0.3, "t_min_after_strike_s": 0.05, "t_max_s": 10.0}
+"""Settled when unbalanced force ratio < unbalanced_max and kinetic energy / (N m g d) < ke_ratio_max,
+after at least t_min_s (t_min_after_strike_s for the re-settle after the strike-off, which only
+unloads the top: on the default bed the criterion held after 0.06 s and the mean surface then
+moved by 0.07 mm in 0.3 s more)."""
 OVERFILL = 1.2
 """A bed is rained 20 % deeper than asked, settled, struck off flat at the asked depth and settled
 again. Rained and settled as it falls, a surface domes by +-10 mm and drops by up to 40 mm within
@@ -108,8 +111,9 @@ def translational_energy(O):
     return sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies if b.dynamic)
 
 
-def settle(O, n_grains, mat, log=print, check_s=0.02):
-    """Run until the SETTLE criterion holds; return (time_s, unbalanced, ke_ratio). Raises if not."""
+def settle(O, n_grains, mat, log=print, check_s=0.02, t_min_s=SETTLE["t_min_s"]):
+    """Run until the SETTLE criterion holds after at least t_min_s; return (time_s, unbalanced,
+    ke_ratio). Raises if not."""
     from yade import utils
     m = disc_mass(mat, radius_range(mat)[1])
     scale = n_grains * m * 9.81 * mat["particles"]["d_mean_m"]
@@ -120,7 +124,7 @@ def settle(O, n_grains, mat, log=print, check_s=0.02):
         unb, ke = utils.unbalancedForce(), translational_energy(O) / scale
         if not math.isfinite(ke):
             raise RuntimeError("settling went unstable (non-finite kinetic energy)")
-        if O.time - t0 >= SETTLE["t_min_s"] and unb < SETTLE["unbalanced_max"] and ke < SETTLE["ke_ratio_max"]:
+        if O.time - t0 >= t_min_s and unb < SETTLE["unbalanced_max"] and ke < SETTLE["ke_ratio_max"]:
             return O.time - t0, unb, ke
         if O.time - t0 > SETTLE["t_max_s"]:
             raise RuntimeError(f"bed did not settle in {SETTLE['t_max_s']} s (unbalanced {unb:.3g}, ke ratio {ke:.3g})")
@@ -211,7 +215,7 @@ def _settle_bed(O, mat, length, depth, seed, key, log):
                            f"(raise packing.OVERFILL, now {OVERFILL})")
     struck = strike_off(O, depth)
     n -= struck
-    t_settle, unb, ke = settle(O, n, mat, log)
+    t_settle, unb, ke = settle(O, n, mat, log, t_min_s=SETTLE["t_min_after_strike_s"])
     surf = surface_height(O, 2 * wall, length - 2 * wall)
     rho = bulk_density(O, mat, 0.1 * length, 0.9 * length, 3 * r, surf - 3 * r)
     info = dict(key=key, grains=n, struck_off=struck, overfill=OVERFILL, length_m=length, depth_m=depth, seed=seed,
