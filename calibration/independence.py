@@ -1,15 +1,17 @@
-"""Box-size and shear-rate independence of the direct shear test, run as a yade-batch sweep.
+"""Box-size and shear-rate independence of the direct shear test, and the box-free answer of a
+periodic simple shear cell, run as yade-batch sweeps.
 
   /usr/bin/python3 calibration/independence.py --material calibration/materials/corn-rolling.toml
 
-Writes a yade-batch table (GrainLearning style: one column per option, strings quoted, one
-result folder per line) to <out>/independence.table, runs `yade-batch -j 2` on
-calibration/direct_shear.py (single-thread jobs), and summarises each case in
-<out>/<--summary>: the peak, residual and dilatancy angles of the mean curve of all its seeds,
-and the mean and spread of the peak that the calibration reads (the mean curve of 2 seeds) over
-disjoint seed pairs. Lines whose record is complete are not run again. Cases: the calibration's
-box (400 x 200 mm, 20 mm/s) against boxes 1.5 and 2 x larger (600 x 300, 800 x 400 mm) and
-against half the shear rate (10 mm/s), at 2 kPa.
+Writes one yade-batch table per script (GrainLearning style: one column per option, strings
+quoted, one result folder per line) to <out>/<script>.table, runs `yade-batch -j 2` on it
+(single-thread jobs), and summarises each case in <out>/<--summary>: the peak, residual and
+dilatancy angles of the mean curve of all its seeds, and the mean and spread of the peak that
+the calibration reads (the mean curve of 2 seeds) over disjoint seed pairs. Lines whose record
+is complete are not run again. Cases: the calibration's box (400 x 200 mm, 20 mm/s) against
+boxes 1.5 and 2 x larger (600 x 300, 800 x 400 mm) and half the shear rate (10 mm/s); periodic
+cells without walls (calibration/simple_shear.py) of 30 and 50 mean diameters at 0.2 /s and
+of 30 at 0.1 /s; all at --normal-stress (default 2 kPa).
 """
 import math
 import subprocess
@@ -21,12 +23,42 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 from yade_scripts import records, validate  # noqa: E402
-from yade_scripts.apparatus import read_shear_curve, shear_features  # noqa: E402
+from yade_scripts.apparatus import read_cell_curve, read_shear_curve, shear_features  # noqa: E402
 
-CASES = {"box400_rate20": (400, 200, 20), "box600_rate20": (600, 300, 20), "box800_rate20": (800, 400, 20),
-         "box400_rate10": (400, 200, 10)}
-"""name -> (box length mm, box height mm, rate mm/s)"""
-COLUMNS = ["description", "material", "normal_stress", "seed", "out", "box_length", "box_height", "rate", "max_shift"]
+CASES = {"box400_rate20": ("direct_shear", dict(box_length=400, box_height=200, rate=20)),
+         "box600_rate20": ("direct_shear", dict(box_length=600, box_height=300, rate=20)),
+         "box800_rate20": ("direct_shear", dict(box_length=800, box_height=400, rate=20)),
+         "box400_rate10": ("direct_shear", dict(box_length=400, box_height=200, rate=10)),
+         "cell30_rate0.2": ("simple_shear", dict(cell=30, rate=0.2)),
+         "cell50_rate0.2": ("simple_shear", dict(cell=50, rate=0.2)),
+         "cell30_rate0.1": ("simple_shear", dict(cell=30, rate=0.1))}
+"""name -> (script, its options): split boxes (mm, mm/s) and periodic cells (mean diameters, 1/s)"""
+SCRIPTS = {"direct_shear": dict(columns=["box_length", "box_height", "rate", "max_shift"], fixed=dict(max_shift=40),
+                                read=read_shear_curve, features=lambda c: shear_features(c, 40)),
+           "simple_shear": dict(columns=["cell", "rate", "max_strain"], fixed=dict(max_strain=0.5),
+                                read=read_cell_curve, features=lambda c: shear_features(c, 0.5, 0.01, 0.025))}
+"""script -> its table columns after COMMON, fixed options, record reader and features (strains for the cell)"""
+COMMON = ["description", "material", "normal_stress", "seed", "out"]
+
+
+def run_batch(out, script, lines):
+    """Write <out>/<script>.table and run, with yade-batch -j 2 (single-thread jobs), its lines
+    whose record is incomplete."""
+    todo = []
+    for k, line in enumerate(lines):
+        try:
+            records.read_meta(line[4].strip("'"))
+        except records.IncompleteRecord:
+            todo.append(k + 2)  # table line numbers count the header as line 1
+    table = out / f"{script}.table"
+    rows = [COMMON + SCRIPTS[script]["columns"]] + lines
+    records.atomic_write_text(table, "\n".join(" ".join(map(str, r)) for r in rows) + "\n")
+    if todo:
+        res = subprocess.run(["yade-batch", "-j", "2", "--job-threads", "1", "--log", str(out / "@.log"),
+                              "-l", ",".join(map(str, todo)), str(table), str(HERE / f"{script}.py")],
+                             capture_output=True, text=True)
+        if res.returncode != 0 or any("FAILED" in ln for ln in res.stdout.splitlines()):
+            raise RuntimeError(f"yade-batch failed: {res.stdout.strip().splitlines()[-3:]}")
 
 
 def main(argv=None):
@@ -45,39 +77,32 @@ def main(argv=None):
     mat = Path(args.material).resolve()
     out = Path(args.out or HERE / "runs" / "independence" / mat.stem).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    lines, todo = [], []
     cases = {c: CASES[c] for c in args.cases}
-    for name, (length, height, rate) in cases.items():
-        for s in args.seeds:
-            run = out / f"{name}_seed{s}"
-            lines.append([f"{name}_seed{s}", f"'{mat}'", args.normal_stress, s, f"'{run}'", length, height, rate, 40])
-            try:
-                records.read_meta(run)
-            except records.IncompleteRecord:
-                todo.append(len(lines))  # table line numbers count the header as line 1
-    table = out / "independence.table"
-    records.atomic_write_text(table, "\n".join(" ".join(map(str, r)) for r in [COLUMNS] + lines) + "\n")
-    if todo:
-        res = subprocess.run(["yade-batch", "-j", "2", "--job-threads", "1", "--log", str(out / "@.log"),
-                              "-l", ",".join(str(i + 1) for i in todo), str(table), str(HERE / "direct_shear.py")],
-                             capture_output=True, text=True)
-        if res.returncode != 0 or any("FAILED" in ln for ln in res.stdout.splitlines()):
-            raise RuntimeError(f"yade-batch failed: {res.stdout.strip().splitlines()[-3:]}")
+    for script, sc in SCRIPTS.items():
+        lines = [[f"{name}_seed{s}", f"'{mat}'", args.normal_stress, s, f"'{out / f'{name}_seed{s}'}'"]
+                 + [{**opts, **sc["fixed"]}[c] for c in sc["columns"]]
+                 for name, (scr, opts) in cases.items() if scr == script for s in args.seeds]
+        if lines:
+            run_batch(out, script, lines)
     rows = []
     deg = lambda ratio: math.degrees(math.atan(ratio))  # noqa: E731
-    for name, (length, height, rate) in cases.items():
-        curves = [read_shear_curve(out / f"{name}_seed{s}") for s in args.seeds]
-        f = shear_features(curves, 40)
-        pairs = np.array([deg(shear_features(curves[i:i + 2], 40)["peak_ratio"]) for i in range(0, len(curves) - 1, 2)])
-        rows.append([name, length, height, rate, len(args.seeds), round(deg(f["peak_ratio"]), 2),
+    for name, (script, opts) in cases.items():
+        sc = SCRIPTS[script]
+        curves = [sc["read"](out / f"{name}_seed{s}") for s in args.seeds]
+        f = sc["features"](curves)
+        pairs = np.array([deg(sc["features"](curves[i:i + 2])["peak_ratio"]) for i in range(0, len(curves) - 1, 2)])
+        size = (f"{opts['box_length']} x {opts['box_height']} mm box" if script == "direct_shear"
+                else f"{opts['cell']} d periodic cell")
+        rate = f"{opts['rate']} mm/s" if script == "direct_shear" else f"{opts['rate']} 1/s"
+        rows.append([name, size, rate, len(args.seeds), round(deg(f["peak_ratio"]), 2),
                      round(deg(f["residual_ratio"]), 2), round(f["dilatancy_deg"], 2), len(pairs),
                      round(float(pairs.mean()), 2), round(float(pairs.std(ddof=1)), 2) if len(pairs) > 1 else math.nan])
-        print(f"{name}: {len(args.seeds)}-seed mean curve: peak {rows[-1][5]:.1f} deg, residual {rows[-1][6]:.1f} deg, "
-              f"psi {rows[-1][7]:.1f} deg; 2-seed peaks {rows[-1][9]:.1f} +- {rows[-1][10]:.1f} deg ({len(pairs)} pairs, "
+        print(f"{name}: {len(args.seeds)}-seed mean curve: peak {rows[-1][4]:.1f} deg, residual {rows[-1][5]:.1f} deg, "
+              f"psi {rows[-1][6]:.1f} deg; 2-seed peaks {rows[-1][8]:.1f} +- {rows[-1][9]:.1f} deg ({len(pairs)} pairs, "
               f"{args.normal_stress:.0f} Pa)")
-    records.write_csv(out / args.summary, ["case", "box_length_mm", "box_height_mm", "rate_mm_s", "seeds",
-                                           "phi_peak_deg", "phi_residual_deg", "psi_deg", "seed_pairs",
-                                           "phi_peak_pairs_mean_deg", "phi_peak_pairs_sd_deg"], rows)
+    records.write_csv(out / args.summary, ["case", "size", "rate", "seeds", "phi_peak_deg", "phi_residual_deg",
+                                           "psi_deg", "seed_pairs", "phi_peak_pairs_mean_deg",
+                                           "phi_peak_pairs_sd_deg"], rows)
     return 0
 
 

@@ -89,3 +89,30 @@ def test_oedometer_lattice_modulus_matches_springs_in_series(tmp_path):
     kn, d = meta["material"]["contact"]["kn_N_m"], meta["material"]["particles"]["d_mean_m"]
     n = 8
     assert meta["constrained_modulus_Pa"] == pytest.approx(kn * n / ((n + 1) * d), rel=0.03)
+
+
+def simple_shear(tmp_path, name, friction):
+    """A 16-diameter periodic cell (263 coarse grains) sheared to a strain of 0.4 at 2 kPa."""
+    out = tmp_path / name
+    res = run_script([ROOT / "calibration/simple_shear.py", "--material", MAT, "--out", out, "--normal-stress", "2000",
+                      "--cell", "16", "--max-strain", "0.4", "--friction", str(friction)], tmp_path)
+    assert res.returncode == 0, res.stderr[-2000:]
+    return json.loads((out / "meta.json").read_text()), pd.read_csv(out / "shear.csv")
+
+
+def test_periodic_servo_holds_the_normal_stress(tmp_path):
+    """While the frictional cell compacts and dilates under shear, the servo holds the normal
+    stress's mean within 4 % of 2 kPa (measured 2.2 %) and its median per-step error below 10 %
+    (measured 3.5 %; the instantaneous stress of 263 grains jumps by tens of % between steps)."""
+    meta, df = simple_shear(tmp_path, "mu0.3", 0.3)
+    assert abs(df.normal_stress_Pa.mean() / 2000 - 1) < 0.04
+    assert meta["servo_error_median"] < 0.1
+
+
+def test_periodic_frictionless_cell_is_weak(tmp_path):
+    """Frictionless discs without walls: residual stress ratio near the mu* ~ 0.1 (5.7 deg) of
+    frictionless assemblies (Peyneau & Roux 2008; measured 5.6 deg here); below 9 deg allows for
+    a 263-grain cell's fluctuations. No sustained dilation: |vertical strain| < 1 % at the end."""
+    meta, _ = simple_shear(tmp_path, "mu0", 0.0)
+    assert math.degrees(math.atan(meta["residual_ratio"])) < 9
+    assert abs(meta["dilation_total_strain"]) < 0.01

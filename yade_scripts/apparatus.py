@@ -1,9 +1,11 @@
-"""Laboratory apparatus in the 2D layer: a split direct shear box and an oedometer cell.
+"""Laboratory apparatus in the 2D layer: a split direct shear box, an oedometer cell and a
+periodic simple shear cell (no walls).
 
-Both are made of steel Box walls (materials.add_to_scene), filled by raining grains
-(packing.rain, packing.settle) and loaded through a top platen. Stresses are force /
-(length x t). A platen is either servo-controlled to a normal force (direct shear) or
-moved at a set speed (oedometer).
+The box and the oedometer are made of steel Box walls (materials.add_to_scene), filled by
+raining grains (packing.rain, packing.settle) and loaded through a top platen. Stresses are
+force / (length x t). A platen is either servo-controlled to a normal force (direct shear) or
+moved at a set speed (oedometer). The periodic cell has no boundaries at all, to measure what
+the box's walls add (PeriodicCell).
 """
 import math
 
@@ -81,6 +83,11 @@ def new_scene(O, mat):
 def settle_deposit(O, mat, grains, log):
     """Settle grains made with deposit_material(mat), then switch to the material's kn and density."""
     packing.settle(O, len(grains), deposit_material(mat), log)
+    switch_to_material(O, mat, grains)
+
+
+def switch_to_material(O, mat, grains):
+    """Switch grains made with deposit_material(mat) to the material's kn and density; reset the time step."""
     materials.scale_stiffness(O, mat["contact"]["kn_N_m"] / DEPOSIT["kn_N_m"])
     f = mat["particles"]["density_kg_m3"] / DEPOSIT["density_kg_m3"]
     for i in grains:
@@ -174,6 +181,101 @@ class Oedometer:
         return top, bottom, lateral
 
 
+class PeriodicCell:
+    """Periodic square cell of discs, side `size` (m), without walls or gravity.
+
+    Made as a seeded loose cloud, compressed isotropically to `stress` (Pa) with the DEPOSIT
+    values, switched to the material's and brought back to `stress`; then sheared in simple
+    shear (velGrad xy) at constant width and constant normal stress (servo on yy). The cell's z
+    period is Z_DIAMETERS mean diameters, more than two of the largest discs, so that no disc
+    touches an image of itself across z; z is not a degree of freedom. Stresses are YADE's
+    Love-Weber stress of the cell scaled to the 2D convention (force / (length x t)).
+    """
+
+    Z_DIAMETERS = 4.0
+    SERVO = {"close_steps": 20, "stiffness_every": 50, "rate_max": 1.0, "loose_rate": 0.5}
+    """Strain rate (p - target) / (M_affine x close_steps x dt), capped at rate_max /s, with
+    M_affine the cell's affine stiffness dsigma_yy / deps_yy from its contacts (re-counted every
+    stiffness_every steps): like the box's platen servo, it would close the error in close_steps
+    steps if the grains followed the cell affinely, and closes it more slowly as they do not.
+    While the cell is first compressed, loose_rate /s of compression as long as p < target / 2."""
+
+    def __init__(self, O, mat, size, stress, seed, log=print):
+        from yade import Matrix3
+        self.mat, self.t = mat, materials.thickness(mat)
+        grain, _ = new_scene(O, mat)
+        O.periodic = True
+        O.engines[-1].gravity = (0, 0, 0)
+        deposit = deposit_material(mat)
+        _, r, r_max = packing.radius_range(mat)
+        n = int(0.82 * size * size / (math.pi * r * r * (1 + mat["particles"]["d_spread"] ** 2 / 3)))
+        pts = packing.cloud(deposit, 0.0, size, 0.0, n, seed, fraction=0.5)
+        self.z = self.Z_DIAMETERS * mat["particles"]["d_mean_m"]
+        self.moduli = {}  # axis -> (block of stiffness_every steps, affine modulus)
+        O.cell.hSize = Matrix3(size, 0, 0, 0, max(y for (_, y), _ in pts) + r_max, 0, 0, 0, self.z)
+        self.grains = packing.add_discs(O, deposit, grain, pts)
+        self.compress(O, stress, loose=True)
+        switch_to_material(O, mat, self.grains)
+        self.compress(O, stress)
+
+    def stresses(self, O):
+        """Return (p_xx, p_yy, tau_xy) in Pa: normal stresses compressive positive, shear stress
+        positive when it resists positive shear (velGrad xy > 0)."""
+        from yade import utils
+        s = utils.getStress() * (self.z / self.t)
+        return -s[0, 0], -s[1, 1], s[0, 1]
+
+    def affine_modulus(self, O, axis=1):
+        """Return sum over contacts of L^2 (kn n^4 + ks n^2 (1 - n^2)) / (area t), n the contact
+        normal's component on `axis` and L the centre distance: the stress rate per strain rate
+        of an affine deformation along `axis` (Pa)."""
+        total = 0.0
+        for i in O.interactions:
+            if i.isReal:
+                g = i.geom
+                n2 = g.normal[axis] ** 2
+                total += (g.refR1 + g.refR2 - g.penetrationDepth) ** 2 * (i.phys.kn * n2 * n2 + i.phys.ks * n2 * (1 - n2))
+        return total / (self.area(O) * self.t)
+
+    def servo_rate(self, O, p, target, axis=1, loose=False):
+        """Return the strain rate (1/s, extension positive) along `axis` that drives stress p to
+        target (Pa); loose: the first compression (loose_rate below half the target)."""
+        c = self.SERVO
+        if loose and p < 0.5 * target:
+            return -c["loose_rate"]
+        block = O.iter // c["stiffness_every"]
+        if self.moduli.get(axis, (None,))[0] != block:
+            self.moduli[axis] = (block, self.affine_modulus(O, axis))
+        modulus = self.moduli[axis][1]
+        if modulus <= 0:
+            return -c["loose_rate"] if p < target else 0.0
+        return float(np.clip((p - target) / (modulus * c["close_steps"] * O.dt), -c["rate_max"], c["rate_max"]))
+
+    def compress(self, O, stress, loose=False, tol=0.02, every=10, t_max_s=5.0):
+        """Servo both axes to `stress` until both are within tol and the unbalanced force ratio is
+        below 0.01; return the time (s) it took."""
+        from yade import Matrix3, utils
+        t0 = O.time
+        while O.time - t0 < t_max_s:
+            pxx, pyy, _ = self.stresses(O)
+            if abs(pxx / stress - 1) < tol and abs(pyy / stress - 1) < tol and utils.unbalancedForce() < 0.01:
+                O.cell.velGrad = Matrix3.Zero
+                return O.time - t0
+            O.cell.velGrad = Matrix3(self.servo_rate(O, pxx, stress, 0, loose), 0, 0,
+                                     0, self.servo_rate(O, pyy, stress, 1, loose), 0, 0, 0, 0)
+            engines.advance(O, every)
+        raise RuntimeError(f"periodic cell did not reach {stress:.0f} Pa within {tol:.0%} in {t_max_s} s")
+
+    def area(self, O):
+        """Return the cell's area (m2) in the x-y plane."""
+        h = O.cell.hSize
+        return abs(h[0, 0] * h[1, 1] - h[0, 1] * h[1, 0])
+
+    def height(self, O):
+        """Return the cell's height (m)."""
+        return O.cell.hSize[1, 1]
+
+
 PEAK_SMOOTH_MM = 2.0
 """The peak is the maximum of the 2 mm moving mean of tau / sigma: the maximum of a noisier
 curve is biased high (one 400 mm box at 2 kPa: 17.6 deg with 1 mm, 15.4 deg with 5 mm)."""
@@ -185,22 +287,30 @@ def read_shear_curve(folder):
     return np.column_stack([a["shear_disp_mm"], a["shear_stress_Pa"], a["normal_stress_Pa"], a["vertical_disp_mm"]])
 
 
-def shear_features(curves, max_shift_mm):
+def read_cell_curve(folder):
+    """Return the rows (shear strain, tau_Pa, sigma_Pa, vertical strain) of a simple shear record's shear.csv."""
+    a = np.genfromtxt(f"{folder}/shear.csv", delimiter=",", names=True)
+    return np.column_stack([a["shear_strain"], a["shear_stress_Pa"], a["normal_stress_Pa"], a["vertical_strain"]])
+
+
+def shear_features(curves, max_shift_mm, smooth=PEAK_SMOOTH_MM, half_window=2.5):
     """Return peak, residual and dilatancy of the mean of shear curves (one per seed).
 
-    curves: arrays of rows (u_mm, tau_Pa, sigma_Pa, v_mm) sampled at the same displacements.
-    Peak: maximum of the PEAK_SMOOTH_MM moving mean of the seeds' mean tau / mean sigma (the
+    curves: arrays of rows (u_mm, tau_Pa, sigma_Pa, v_mm) sampled at the same displacements
+    (or, for the periodic cell, rows (shear strain, tau, sigma, vertical strain) with smooth and
+    half_window given as strains).
+    Peak: maximum of the `smooth` moving mean of the seeds' mean tau / mean sigma (the
     mean curve, not the mean of each curve's maximum, which is biased high); dilatancy: slope
-    of the mean vertical displacement within +-2.5 mm of the peak; residual: the last quarter.
+    of the mean vertical displacement within +-half_window of the peak; residual: the last quarter.
     """
     n = min(len(c) for c in curves)
     a = np.mean([np.asarray(c, float)[:n] for c in curves], axis=0)
     u, tau, sig, v = a.T
-    k = max(1, int(round(PEAK_SMOOTH_MM / (u[1] - u[0]))))
+    k = max(1, int(round(smooth / (u[1] - u[0]))))
     box = np.ones(k) / k
     ratio = np.convolve(tau, box, "same") / np.maximum(np.convolve(sig, box, "same"), 1e-9)
     i = int(np.argmax(ratio[k:-k])) + k
-    win = (u >= u[i] - 2.5) & (u <= u[i] + 2.5)
+    win = (u >= u[i] - half_window) & (u <= u[i] + half_window)
     res = u >= 0.75 * max_shift_mm
     h = k // 2
     return dict(peak_shear_stress_Pa=float(tau[i - h:i + h + 1].mean()),
