@@ -27,7 +27,10 @@ from yade_scripts import records, runtime, validate  # noqa: E402
 runtime.start_run()
 
 COLUMNS = ["shear_disp_mm", "shear_stress_Pa", "shear_stress_lower_Pa", "normal_stress_Pa", "vertical_disp_mm",
-           "time_s"]
+           "time_s", "plane_shear_stress_Pa", "plane_normal_stress_Pa"]
+"""shear_stress_Pa: force on the held upper half over L t; plane_*: grain-grain contact forces
+across the shear plane at the sample's end (a diagnostic of the walls' share, not the record's
+shear stress)."""
 
 
 def options(argv=None):
@@ -83,7 +86,7 @@ def main(argv=None):
             servo_err.append(box.platen.servo(O, target, box.k_min, 1, v_max))
         m = steps  # steps in this sample
         rows.append([k * rate * m * O.dt * 1e3, sums[0] / m / area, sums[1] / m / area, sums[2] / m / area,
-                     (box.platen.bottom(O) - y0) * 1e3, O.time])
+                     (box.platen.bottom(O) - y0) * 1e3, O.time, *box.plane_stresses(O)])
         if not math.isfinite(rows[-1][1]):
             raise RuntimeError(f"unstable at {rows[-1][0]:.1f} mm: non-finite shear force; stopped")
     records.write_csv(out / "shear.csv", COLUMNS, rows)

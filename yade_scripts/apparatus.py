@@ -142,6 +142,22 @@ class ShearBox:
         """Return (force on the held upper half incl. platen, minus force on the lower half), N."""
         return (walls_force_x(O, self.upper + [self.platen.id]), -walls_force_x(O, self.lower))
 
+    def plane_stresses(self, O):
+        """Return (tau, sigma) in Pa across the shear plane y = h: the x and y forces that grains
+        below it exert on grains above it, over L x t. Unlike the walls' forces over the platen's,
+        they leave out what the walls carry by friction (grain-steel 14 deg)."""
+        pos = {i: O.bodies[i].state.pos[1] for i in self.grains}
+        fx = fy = 0.0
+        for i in O.interactions:
+            y1, y2 = pos.get(i.id1), pos.get(i.id2)
+            if not i.isReal or y1 is None or y2 is None or (y1 > self.h) == (y2 > self.h):
+                continue
+            f = i.phys.normalForce + i.phys.shearForce  # YADE applies f to id2 and -f to id1
+            sign = 1.0 if y2 > self.h else -1.0
+            fx, fy = fx + sign * f[0], fy + sign * f[1]
+        area = self.L * self.t
+        return fx / area, fy / area
+
     def move_lower(self, O, vx):
         """Give the lower half a horizontal velocity (m/s)."""
         for i in self.lower:
