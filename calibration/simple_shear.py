@@ -54,7 +54,7 @@ def main(argv=None):
     from yade_scripts import apparatus
     t_wall = time.time()
     size = args.cell * mat["particles"]["d_mean_m"]
-    cell = apparatus.PeriodicCell(O, mat, size, args.normal_stress, args.seed, log=lambda *a: None)
+    cell = apparatus.PeriodicCell(O, mat, size, args.normal_stress, args.seed)
     grain_area = sum(math.pi * O.bodies[i].shape.radius ** 2 for i in cell.grains)
     packing_fraction = grain_area / cell.area(O)
     h0, target, rate = cell.height(O), args.normal_stress, args.rate

@@ -216,9 +216,9 @@ class PeriodicCell:
     steps if the grains followed the cell affinely, and closes it more slowly as they do not.
     While the cell is first compressed, loose_rate /s of compression as long as p < target / 2."""
 
-    def __init__(self, O, mat, size, stress, seed, log=print):
+    def __init__(self, O, mat, size, stress, seed):
         from yade import Matrix3
-        self.mat, self.t = mat, materials.thickness(mat)
+        self.t = materials.thickness(mat)
         grain, _ = new_scene(O, mat)
         O.periodic = True
         O.engines[-1].gravity = (0, 0, 0)
