@@ -6,8 +6,9 @@ periodic simple shear cell, run as yade-batch sweeps.
 Writes one yade-batch table per script (GrainLearning style: one column per option, strings
 quoted, one result folder per line) to <out>/<script>.table, runs `yade-batch -j 2` on it
 (single-thread jobs), and summarises each case in <out>/<--summary>: the peak, residual and
-dilatancy angles of the mean curve of all its seeds, and the mean and spread of the peak that
-the calibration reads (the mean curve of 2 seeds) over disjoint seed pairs. Lines whose record
+dilatancy angles of the mean curve of all its seeds, the mean and spread of the peak that
+the calibration reads (the mean curve of 2 seeds) over disjoint seed pairs, and for boxes whose
+records have them the peak and residual angles of the stresses across the shear plane. Lines whose record
 is complete are not run again. Cases: the calibration's box (400 x 200 mm, 20 mm/s) against
 boxes 1.5 and 2 x larger (600 x 300, 800 x 400 mm) and half the shear rate (10 mm/s); periodic
 cells without walls (calibration/simple_shear.py) of 30 and 50 mean diameters at 0.2 /s and
@@ -94,15 +95,18 @@ def main(argv=None):
         size = (f"{opts['box_length']} x {opts['box_height']} mm box" if script == "direct_shear"
                 else f"{opts['cell']} d periodic cell")
         rate = f"{opts['rate']} mm/s" if script == "direct_shear" else f"{opts['rate']} 1/s"
+        planes = [read_shear_curve(out / f"{name}_seed{s}", plane=True) for s in args.seeds] if script == "direct_shear" else [None]
+        fp = sc["features"](planes) if all(c is not None for c in planes) else dict(peak_ratio=math.nan, residual_ratio=math.nan)
         rows.append([name, size, rate, len(args.seeds), round(deg(f["peak_ratio"]), 2),
                      round(deg(f["residual_ratio"]), 2), round(f["dilatancy_deg"], 2), len(pairs),
-                     round(float(pairs.mean()), 2), round(float(pairs.std(ddof=1)), 2) if len(pairs) > 1 else math.nan])
+                     round(float(pairs.mean()), 2), round(float(pairs.std(ddof=1)), 2) if len(pairs) > 1 else math.nan,
+                     round(deg(fp["peak_ratio"]), 2), round(deg(fp["residual_ratio"]), 2)])
         print(f"{name}: {len(args.seeds)}-seed mean curve: peak {rows[-1][4]:.1f} deg, residual {rows[-1][5]:.1f} deg, "
               f"psi {rows[-1][6]:.1f} deg; 2-seed peaks {rows[-1][8]:.1f} +- {rows[-1][9]:.1f} deg ({len(pairs)} pairs, "
               f"{args.normal_stress:.0f} Pa)")
     records.write_csv(out / args.summary, ["case", "size", "rate", "seeds", "phi_peak_deg", "phi_residual_deg",
                                            "psi_deg", "seed_pairs", "phi_peak_pairs_mean_deg",
-                                           "phi_peak_pairs_sd_deg"], rows)
+                                           "phi_peak_pairs_sd_deg", "phi_peak_plane_deg", "phi_residual_plane_deg"], rows)
     return 0
 
 

@@ -297,10 +297,14 @@ PEAK_SMOOTH_MM = 2.0
 curve is biased high (one 400 mm box at 2 kPa: 17.6 deg with 1 mm, 15.4 deg with 5 mm)."""
 
 
-def read_shear_curve(folder):
-    """Return the rows (u_mm, tau_Pa, sigma_Pa, v_mm) of a direct shear record folder's shear.csv."""
+def read_shear_curve(folder, plane=False):
+    """Return the rows (u_mm, tau_Pa, sigma_Pa, v_mm) of a direct shear record folder's shear.csv;
+    plane: the stresses across the shear plane instead of the walls' (None if not recorded)."""
     a = np.genfromtxt(f"{folder}/shear.csv", delimiter=",", names=True)
-    return np.column_stack([a["shear_disp_mm"], a["shear_stress_Pa"], a["normal_stress_Pa"], a["vertical_disp_mm"]])
+    if plane and "plane_shear_stress_Pa" not in a.dtype.names:
+        return None
+    tau, sigma = ("plane_shear_stress_Pa", "plane_normal_stress_Pa") if plane else ("shear_stress_Pa", "normal_stress_Pa")
+    return np.column_stack([a["shear_disp_mm"], a[tau], a[sigma], a["vertical_disp_mm"]])
 
 
 def read_cell_curve(folder):
