@@ -6,6 +6,7 @@ what makes them (`run_name`) in one folder shared by the studies (FILLS), so a f
 need (the domain study's default is the rolling study's no-rolling fill) runs once.
 """
 import concurrent.futures as cf
+import fcntl
 import subprocess
 import sys
 from pathlib import Path
@@ -30,17 +31,21 @@ def fill_args(preset, material, seed):
 
 def fill(run, args):
     """Run (or resume, or reuse) `studies/fill.py args --out run`; return the run folder.
-    Its console output goes to <run>.log."""
+    Its console output goes to <run>.log. A lock (<run>.lock) makes a second study that needs
+    the same fill wait for it rather than run it twice at once."""
     run = Path(run)
-    try:
-        records.read_meta(run)
-        return run
-    except records.IncompleteRecord:
-        pass
-    extra = ["--resume"] if (run / "checkpoint.json").exists() else (["--force"] if run.exists() else [])
-    cmd = ["/usr/bin/python3", str(ROOT / "studies/fill.py"), *map(str, args), "--out", str(run)] + extra
-    with open(run.with_suffix(".log"), "a") as log:
-        subprocess.run(cmd, check=True, stdout=log, stderr=subprocess.STDOUT)
+    run.parent.mkdir(parents=True, exist_ok=True)
+    with open(run.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            records.read_meta(run)
+            return run
+        except records.IncompleteRecord:
+            pass
+        extra = ["--resume"] if (run / "checkpoint.json").exists() else (["--force"] if run.exists() else [])
+        cmd = ["/usr/bin/python3", str(ROOT / "studies/fill.py"), *map(str, args), "--out", str(run)] + extra
+        with open(run.with_suffix(".log"), "a") as log:
+            subprocess.run(cmd, check=True, stdout=log, stderr=subprocess.STDOUT)
     return run
 
 
