@@ -1,9 +1,11 @@
 """Domain-size check: the default fill and the same fill on a bed 25 % longer and 25 % deeper.
 
-  /usr/bin/python3 studies/domain_study.py [--seeds 1 2] [--out runs/domain-study] [--runs runs/fills]
+  /usr/bin/python3 studies/domain_study.py [--seeds 1 2] [--larger domain-large domain-long domain-deep]
+                                           [--out runs/domain-study] [--runs runs/fills]
 
 Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3 % between the
-two beds. Both presets run with each seed (the seed makes the bed: the two beds of one seed are
+two beds (`domain-large`; `domain-long` and `domain-deep` change only the length or the depth,
+to tell which boundary matters, and are reported the same way). Both presets run with each seed (the seed makes the bed: the two beds of one seed are
 different packings, so the seeds are not paired); the change is that of the seed means, with
 its standard error from the seeds' scatter, and "resolved" says whether the change +- 2
 standard errors lies inside the criterion (the message also says when it lies outside). Each row also gives the bed's packing fraction
@@ -30,7 +32,7 @@ from postproc.stats import ratio_of_means  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import records  # noqa: E402
 
-PRESETS = ("default", "domain-large")
+LARGER = ("domain-large", "domain-long", "domain-deep")
 MATERIAL = ROOT / "calibration/materials/corn-no-rolling.toml"  # the default preset's
 WINDOW_MM = (600, 800)
 CRITERION = 0.03
@@ -57,35 +59,41 @@ def row(preset, folder):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--larger", nargs="+", default=["domain-large"], choices=LARGER,
+                    help="the larger beds to compare with the default (default: domain-large)")
     ap.add_argument("--out", default=str(ROOT / "runs" / "domain-study"), help="folder of the summary")
     ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with other studies)")
     args = ap.parse_args(argv)
     out, runs = Path(args.out), Path(args.runs)
     out.mkdir(parents=True, exist_ok=True)
     runs.mkdir(parents=True, exist_ok=True)
-    cases = [(p, s) for p in reversed(PRESETS) for s in args.seeds]
+    presets = ["default"] + args.larger
+    cases = [(p, s) for p in reversed(presets) for s in args.seeds]
     jobs = {runs / batch.run_name(p, MATERIAL, s): batch.fill_args(p, MATERIAL, s) for p, s in cases}
     rows = [row(p, run) for (p, _), run in zip(cases, batch.fills(jobs))]
     cols = list(rows[0])
     records.write_csv(out / "domain-size.csv", cols, [[r[c] for c in cols] for r in rows])
-    draft = {p: np.array([r["mean_draft_N_600_800"] for r in rows if r["preset"] == p]) for p in PRESETS}
-    mean = {p: float(v.mean()) for p, v in draft.items()}
-    ratio, change_se = ratio_of_means(draft["default"], draft["domain-large"])
-    change = ratio - 1
+    draft = {p: np.array([r["mean_draft_N_600_800"] for r in rows if r["preset"] == p]) for p in presets}
     by_case = {(r["preset"], r["seed"]): r["mean_draft_N_600_800"] for r in rows}
-    per_seed = {s: by_case["domain-large", s] / by_case["default", s] - 1 for s in args.seeds}
-    verdict = dict(window_mm=WINDOW_MM, seeds=args.seeds, mean_draft_N=mean,
-                   seed_sd_draft_N={p: float(v.std(ddof=1)) if len(v) > 1 else math.nan for p, v in draft.items()},
-                   change=change, change_standard_error=change_se, change_per_seed=per_seed, criterion=CRITERION,
-                   met=abs(change) < CRITERION, resolved=abs(change) + 2 * change_se < CRITERION)
-    records.write_json(out / "domain-size.json", verdict)
-    print(f"mean draft {WINDOW_MM[0]}-{WINDOW_MM[1]} mm: default {mean['default']:.1f} N, 25 % larger bed "
-          f"{mean['domain-large']:.1f} N: {change:+.1%} +- {change_se:.1%} (standard error; per seed "
-          + ", ".join(f"{v:+.1%}" for v in per_seed.values())
-          + f"); criterion |change| < {CRITERION:.0%}: {'met' if verdict['met'] else 'NOT met'}"
-          + (", within it by 2 standard errors" if verdict["resolved"] else
-             ", outside it by 2 standard errors" if abs(change) - 2 * change_se >= CRITERION else
-             ", not resolved by these seeds"))
+    verdicts = {}
+    for big in args.larger:
+        ratio, change_se = ratio_of_means(draft["default"], draft[big])
+        change = ratio - 1
+        per_seed = {s: by_case[big, s] / by_case["default", s] - 1 for s in args.seeds}
+        v = verdicts[big] = dict(mean_draft_N=float(draft[big].mean()), change=change, change_standard_error=change_se,
+                                 change_per_seed=per_seed, met=abs(change) < CRITERION,
+                                 resolved=abs(change) + 2 * change_se < CRITERION)
+        print(f"mean draft {WINDOW_MM[0]}-{WINDOW_MM[1]} mm: default {draft['default'].mean():.1f} N, {big} "
+              f"{v['mean_draft_N']:.1f} N: {change:+.1%} +- {change_se:.1%} (standard error; per seed "
+              + ", ".join(f"{x:+.1%}" for x in per_seed.values())
+              + f"); criterion |change| < {CRITERION:.0%}: {'met' if v['met'] else 'NOT met'}"
+              + (", within it by 2 standard errors" if v["resolved"] else
+                 ", outside it by 2 standard errors" if abs(change) - 2 * change_se >= CRITERION else
+                 ", not resolved by these seeds"))
+    records.write_json(out / "domain-size.json", dict(
+        window_mm=WINDOW_MM, seeds=args.seeds, criterion=CRITERION, default_mean_draft_N=float(draft["default"].mean()),
+        seed_sd_draft_N={p: float(v.std(ddof=1)) if len(v) > 1 else math.nan for p, v in draft.items()},
+        larger=verdicts))
     return 0
 
 
