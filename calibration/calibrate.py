@@ -38,7 +38,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 from yade_scripts import materials, records, validate  # noqa: E402
-from yade_scripts.apparatus import mohr_coulomb, read_shear_curve, shear_features  # noqa: E402  (no YADE)
+from yade_scripts.apparatus import (cell_features, mohr_coulomb, read_cell_curve, read_shear_curve,  # noqa: E402
+                                    shear_features)  # (no YADE)
 
 PY = "/usr/bin/python3"
 TARGETS = {"phi_deg": 26.0, "E_Pa": 2.76e6, "nu": 0.2, "psi_deg": 2.0, "bulk_density_kg_m3": 778.0}
@@ -56,8 +57,19 @@ TOL = {"M_rel": 0.03, "rho_rel": 0.01, "phi_deg": 0.5, "psi_deg": 1.0}
 """M within 3 %: the modulus of one 206-grain cell changes by several % with the deposit's fabric."""
 
 
+SHEAR_TESTS = {
+    "box": dict(script="direct_shear.py", prefix="shear", quick=["--max-shift", "20", "--box-length", "150",
+                                                                "--box-height", "80"],
+                read=read_shear_curve, features=lambda curves, meta: shear_features(curves, meta["max_shift_mm"]),
+                name="direct shear, 400 x 200 mm split box"),
+    "cell": dict(script="simple_shear.py", prefix="cell", quick=["--cell", "12", "--max-strain", "0.3"],
+                 read=read_cell_curve, features=lambda curves, meta: cell_features(curves, meta["max_strain"]),
+                 name="simple shear, 30-diameter periodic cell (no walls)")}
+"""--shear-test: the split box (the lab's test, but its walls add 3-7 deg to discs: README
+"Calibration") or the periodic simple shear cell (no walls)."""
+
 CODE_HASH = hashlib.sha256(b"".join(
-    p.read_bytes() for p in [HERE / "direct_shear.py", HERE / "oedometer.py", HERE / "common.py"]
+    p.read_bytes() for p in [HERE / "direct_shear.py", HERE / "simple_shear.py", HERE / "oedometer.py", HERE / "common.py"]
     + [HERE.parent / "yade_scripts" / f"{m}.py" for m in ("apparatus", "engines", "materials", "packing")])).hexdigest()
 """The code a calibration run depends on: a run made by other code is never reused."""
 SHEAR_SEEDS = 2
@@ -107,8 +119,9 @@ PRIORITY = {"rolling": 0, "no-rolling": 1}
 
 
 class Driver:
-    def __init__(self, family, base, workdir, jobs, seed, quick, slots=None):
+    def __init__(self, family, base, workdir, jobs, seed, quick, slots=None, shear_test="box"):
         self.family, self.base, self.work = family, base, Path(workdir) / family
+        self.shear_test, self.test = shear_test, SHEAR_TESTS[shear_test]
         self.jobs, self.seed, self.quick = jobs, seed, quick
         self.slots = slots or Slots(jobs)
         self.history, self.runs_done, self.runs_reused, self.sim_wall_s = [], 0, 0, 0.0
@@ -160,9 +173,6 @@ class Driver:
         with cf.ThreadPoolExecutor(self.jobs) as pool:
             return list(pool.map(one, jobs))
 
-    def box_args(self):
-        return ["--max-shift", "20", "--box-length", "150", "--box-height", "80"] if self.quick else []
-
     def oedometer(self, mat):
         """Return the oedometer results averaged over OEDOMETER_SEEDS seeds."""
         extra = ["--cell-length", "150", "--cell-height", "60", "--peak-stress", "80000"] if self.quick else []
@@ -177,11 +187,12 @@ class Driver:
         """Return the Mohr-Coulomb angles and dilatancy of the seed-mean shear curves at every normal stress."""
         d = self.folder(mat)
         seeds = range(self.seed, self.seed + (1 if self.quick else SHEAR_SEEDS))
-        names = {(s, k): f"shear_{s:.0f}Pa_seed{k}" for s in self.stresses for k in seeds}
-        metas = self.run([("direct_shear.py", d, ["--normal-stress", str(s), "--seed", str(k)] + self.box_args(), n)
+        t = self.test
+        names = {(s, k): f"{t['prefix']}_{s:.0f}Pa_seed{k}" for s in self.stresses for k in seeds}
+        extra = t["quick"] if self.quick else []
+        metas = self.run([(t["script"], d, ["--normal-stress", str(s), "--seed", str(k)] + extra, n)
                           for (s, k), n in names.items()])
-        shift = metas[0]["max_shift_mm"]
-        feats = [shear_features([read_shear_curve(d / names[s, k]) for k in seeds], shift) for s in self.stresses]
+        feats = [t["features"]([t["read"](d / names[s, k]) for k in seeds], metas[0]) for s in self.stresses]
         peak = mohr_coulomb([f["peak_normal_stress_Pa"] for f in feats], [f["peak_shear_stress_Pa"] for f in feats])
         res = mohr_coulomb([f["residual_normal_stress_Pa"] for f in feats], [f["residual_shear_stress_Pa"] for f in feats])
         psi = sum(f["dilatancy_deg"] for f in feats) / len(feats)
@@ -189,8 +200,8 @@ class Driver:
         # line's angle and intercept are reported next to it
         env = dict(phi_deg=peak[2], phi_free_fit_deg=peak[0], cohesion_free_fit_Pa=peak[1], phi_residual_deg=res[2],
                    psi_deg=psi)
-        records.write_json(d / "shear_envelope.json", dict(
-            env, normal_stresses_Pa=self.stresses, seeds=list(seeds),
+        records.write_json(d / f"{t['prefix']}_envelope.json", dict(
+            env, shear_test=t["name"], normal_stresses_Pa=self.stresses, seeds=list(seeds),
             runs={f"{s:.0f}": [names[s, k] for k in seeds] for s in self.stresses},
             seed_mean_features={f"{s:.0f}": f for s, f in zip(self.stresses, feats)}))
         return dict(env, folder=str(d.relative_to(self.work.parent)))
@@ -284,8 +295,9 @@ def verify(fam, path, args):
     relative difference from its [calibration.achieved] values (0: reproduced to the bit)."""
     mat = materials.load(path)
     stored = mat["calibration"]["achieved"]
+    test = next((k for k, t in SHEAR_TESTS.items() if t["name"] == mat["calibration"].get("shear_test")), "box")
     drv = Driver(fam, mat, Path(args.workdir) / f"verify-{datetime.datetime.now():%Y%m%d-%H%M%S}", args.jobs,
-                 mat["calibration"]["seed"], args.quick)
+                 mat["calibration"]["seed"], args.quick, shear_test=test)
     drv.stresses = mat["calibration"]["normal_stresses_Pa"]
     c = mat["contact"]
     trial = drv.material(c["kn_N_m"], c["friction"], mat["rolling"]["eta_roll"], mat["particles"]["density_kg_m3"])
@@ -317,7 +329,7 @@ def calibrate_family(fam, path, args, slots):
     """Calibrate one family with simulations in `slots`; write its material file to `path` and its history."""
     t0 = time.time()
     drv = Driver(fam, materials.load(Path(args.seeds) / f"corn-{fam}.toml"), args.workdir, args.jobs,
-                 args.seed, args.quick, slots)
+                 args.seed, args.quick, slots, args.shear_test)
     final, achieved = drv.calibrate()
     rolling = bool(final["rolling"]["enabled"])
     missed = verdict(achieved, rolling)
@@ -333,8 +345,9 @@ def calibrate_family(fam, path, args, slots):
         "targets_source": SOURCE,
         "normal_stresses_Pa": drv.stresses,
         "method": "calibration/calibrate.py from calibration/seeds/: oedometer (M, bulk density; 3 seeds), "
-                  "direct shear (Mohr-Coulomb through the origin of the peaks of "
+                  f"{drv.test['name'].split(',')[0]} (Mohr-Coulomb through the origin of the peaks of "
                   f"{1 if args.quick else SHEAR_SEEDS}-seed mean curves)",
+        "shear_test": drv.test["name"],
         "date": datetime.date.today().isoformat(), "seed": args.seed,
         "simulations_run": drv.runs_done, "simulations_reused": drv.runs_reused,
         "wall_s": round(time.time() - t0, 1), "simulations_wall_s_sum": round(drv.sim_wall_s, 1),
@@ -357,11 +370,13 @@ def main(argv=None):
     ap.add_argument("--workdir", default=str(HERE / "runs"), help="folder of the runs (resumable)")
     ap.add_argument("--seeds", default=str(HERE / "seeds"), help="folder of the starting materials")
     ap.add_argument("--materials", default=str(HERE / "materials"), help="folder the calibrated files go to")
+    ap.add_argument("--shear-test", default="box", help="box (split box, default) or cell (periodic, no walls)")
     ap.add_argument("--quick", action="store_true", help="tiny calibration (small boxes, 2 stresses) for tests")
     ap.add_argument("--verify", action="store_true",
                     help="re-run the written material files' tests in a fresh folder and compare with [calibration.achieved]")
     args = ap.parse_args(sys.argv[1:] if argv is None else argv)
     validate.choice("--family", args.family, ("no-rolling", "rolling", "both"))
+    validate.choice("--shear-test", args.shear_test, tuple(SHEAR_TESTS))
     validate.number("--jobs", args.jobs, lo=1, hi=16, integer=True)
     validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
     families = ["no-rolling", "rolling"] if args.family == "both" else [args.family]

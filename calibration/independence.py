@@ -24,7 +24,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 from yade_scripts import records, validate  # noqa: E402
-from yade_scripts.apparatus import read_cell_curve, read_shear_curve, shear_features  # noqa: E402
+from yade_scripts.apparatus import cell_features, read_cell_curve, read_shear_curve, shear_features  # noqa: E402
 
 CASES = {"box400_rate20": ("direct_shear", dict(box_length=400, box_height=200, rate=20)),
          "box600_rate20": ("direct_shear", dict(box_length=600, box_height=300, rate=20)),
@@ -37,7 +37,7 @@ CASES = {"box400_rate20": ("direct_shear", dict(box_length=400, box_height=200, 
 SCRIPTS = {"direct_shear": dict(columns=["box_length", "box_height", "rate", "max_shift"], fixed=dict(max_shift=40),
                                 read=read_shear_curve, features=lambda c: shear_features(c, 40)),
            "simple_shear": dict(columns=["cell", "rate", "max_strain"], fixed=dict(max_strain=0.5),
-                                read=read_cell_curve, features=lambda c: shear_features(c, 0.5, 0.01, 0.025))}
+                                read=read_cell_curve, features=lambda c: cell_features(c, 0.5))}
 """script -> its table columns after COMMON, fixed options, record reader and features (strains for the cell)"""
 COMMON = ["description", "material", "normal_stress", "seed", "out"]
 

@@ -28,8 +28,6 @@ from yade_scripts import records, runtime, validate  # noqa: E402
 runtime.start_run()
 
 COLUMNS = ["shear_strain", "shear_stress_Pa", "normal_stress_Pa", "lateral_stress_Pa", "vertical_strain", "time_s"]
-SMOOTH_STRAIN, HALF_WINDOW_STRAIN = 0.01, 0.025
-"""Peak: maximum of the 0.01-strain moving mean; dilatancy: slope within +-0.025 of the peak."""
 
 
 def options(argv=None):
@@ -78,9 +76,7 @@ def main(argv=None):
     records.write_csv(out / "shear.csv", COLUMNS, rows)
     import numpy as np
     err = np.abs(servo_err[len(servo_err) // 10:])
-    feats = apparatus.shear_features([[(r[0], r[1], r[2], r[4]) for r in rows]], args.max_strain,
-                                     SMOOTH_STRAIN, HALF_WINDOW_STRAIN)
-    feats["peak_strain"], feats["dilation_total_strain"] = feats.pop("peak_disp_mm"), feats.pop("dilation_total_mm")
+    feats = apparatus.cell_features([[(r[0], r[1], r[2], r[4]) for r in rows]], args.max_strain)
     meta = dict(kind="simple_shear", material=mat, seed=args.seed, normal_stress_Pa=args.normal_stress,
                 rate_1_s=args.rate, cell_diameters=args.cell, cell_size_m=size, max_strain=args.max_strain,
                 grains=len(cell.grains), packing_fraction=packing_fraction,

@@ -3,8 +3,9 @@ oedometer loops and the calibration path.
 
   /usr/bin/python3 postproc/calibration_plots.py calibration/runs/no-rolling [--out DIR]
 
-The final trial is the last row of history.csv; its folder holds the shear_<S>Pa_seed<N> and
-oedometer_seed<N> record folders and the driver's shear_envelope.json (peaks of the seed-mean curves).
+The final trial is the last row of history.csv; its folder holds the shear_<S>Pa_seed<N> (split
+box) or cell_<S>Pa_seed<N> (periodic cell, --shear-test cell) and oedometer_seed<N> record
+folders and the driver's shear_envelope.json or cell_envelope.json (peaks of the seed-mean curves).
 """
 import argparse
 import json
@@ -35,25 +36,30 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("family_dir")
     ap.add_argument("--out")
+    ap.add_argument("--shear-test", default="box", choices=("box", "cell"), help="the calibration's shear test")
     args = ap.parse_args(argv)
     fam = Path(args.family_dir)
     out = Path(args.out or fam)
     out.mkdir(parents=True, exist_ok=True)
     folder, hist = final_folder(fam)
-    env = json.loads((folder / "shear_envelope.json").read_text())
+    box = args.shear_test == "box"
+    env = json.loads((folder / ("shear_envelope.json" if box else "cell_envelope.json")).read_text())
+    u_col, v_col = ("shear_disp_mm", "vertical_disp_mm") if box else ("shear_strain", "vertical_strain")
     fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(15, 4))
     for (stress, runs), color in zip(env["runs"].items(), plt.rcParams["axes.prop_cycle"].by_key()["color"]):
         curves = [pd.read_csv(folder / r / "shear.csv") for r in runs]
         n = min(len(c) for c in curves)
         for c in curves:
-            a1.plot(c.shear_disp_mm, c.shear_stress_Pa / 1e3, color=color, lw=0.4, alpha=0.4)
-            a2.plot(c.shear_disp_mm, c.vertical_disp_mm, color=color, lw=0.4, alpha=0.4)
-        u = curves[0].shear_disp_mm[:n]
+            a1.plot(c[u_col], c.shear_stress_Pa / 1e3, color=color, lw=0.4, alpha=0.4)
+            a2.plot(c[u_col], c[v_col], color=color, lw=0.4, alpha=0.4)
+        u = curves[0][u_col][:n]
         a1.plot(u, np.mean([c.shear_stress_Pa[:n] for c in curves], 0) / 1e3, color=color,
                 label=f"{float(stress) / 1e3:.0f} kPa, mean of {len(runs)} seeds")
-        a2.plot(u, np.mean([c.vertical_disp_mm[:n] for c in curves], 0), color=color, label=f"{float(stress) / 1e3:.0f} kPa")
-    a1.set(xlabel="shear displacement (mm)", ylabel="shear stress (kPa)", title="direct shear")
-    a2.set(xlabel="shear displacement (mm)", ylabel="vertical displacement (mm, + = dilation)", title="dilation")
+        a2.plot(u, np.mean([c[v_col][:n] for c in curves], 0), color=color, label=f"{float(stress) / 1e3:.0f} kPa")
+    a1.set(xlabel="shear displacement (mm)" if box else "shear strain", ylabel="shear stress (kPa)",
+           title="direct shear" if box else "simple shear, periodic cell")
+    a2.set(xlabel=a1.get_xlabel(), ylabel=("vertical displacement (mm" if box else "vertical strain (") + ", + = dilation)",
+           title="dilation")
     feats = env["seed_mean_features"].values()
     sig = np.array([f["peak_normal_stress_Pa"] for f in feats])
     tau = np.array([f["peak_shear_stress_Pa"] for f in feats])

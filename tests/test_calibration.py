@@ -1,19 +1,22 @@
-"""A tiny calibration (small boxes, two normal stresses): it writes a complete material file,
-a second run resumes from the finished runs without redoing any, and re-running the file's
-tests from scratch reproduces its achieved values."""
+"""A tiny calibration (small boxes or periodic cells, two normal stresses): it writes a complete
+material file, a second run resumes from the finished runs without redoing any, and re-running
+the file's tests from scratch reproduces its achieved values."""
 import shutil
 import tomllib
+
+import pytest
 
 from tests.conftest import ROOT, run_script
 
 
-def test_tiny_calibration_writes_material_and_resumes(tmp_path):
+@pytest.mark.parametrize("shear_test", ["box", "cell"])
+def test_tiny_calibration_writes_material_and_resumes(tmp_path, shear_test):
     seeds, mats = tmp_path / "seeds", tmp_path / "materials"
     seeds.mkdir()
     mats.mkdir()
     shutil.copy(ROOT / "tests/reference/quick-material.toml", seeds / "corn-no-rolling.toml")
     args = [ROOT / "calibration/calibrate.py", "--quick", "--family", "no-rolling", "--seeds", seeds,
-            "--materials", mats, "--workdir", tmp_path / "runs"]
+            "--materials", mats, "--workdir", tmp_path / "runs", "--shear-test", shear_test]
     first = run_script(args, tmp_path, timeout=900)
     assert first.returncode == 0, first.stderr[-2000:]
     mat = tomllib.loads((mats / "corn-no-rolling.toml").read_text())
@@ -23,6 +26,7 @@ def test_tiny_calibration_writes_material_and_resumes(tmp_path):
         assert k in cal["achieved"]
     assert cal["normal_stresses_Pa"] == [1000.0, 4000.0]
     assert cal["targets"]["phi_deg"] == 26.0
+    assert cal["shear_test"].startswith("direct shear" if shear_test == "box" else "simple shear")
     assert 0.01 <= mat["contact"]["friction"] <= 1.0 and mat["contact"]["kn_N_m"] > 0
     second = run_script(args, tmp_path, timeout=900)
     assert second.returncode == 0, second.stderr[-2000:]
@@ -35,8 +39,8 @@ def test_tiny_calibration_writes_material_and_resumes(tmp_path):
     assert check.returncode == 0, check.stdout[-2000:] + check.stderr[-2000:]
     assert "largest relative difference 0.00e+00" in check.stdout
     # figures from the records alone
-    plots = run_script([ROOT / "postproc/calibration_plots.py", tmp_path / "runs/no-rolling", "--out", tmp_path / "fig"],
-                       tmp_path)
+    plots = run_script([ROOT / "postproc/calibration_plots.py", tmp_path / "runs/no-rolling", "--out", tmp_path / "fig",
+                        "--shear-test", shear_test], tmp_path)
     assert plots.returncode == 0, plots.stderr[-2000:]
     for name in ("shear.png", "oedometer.png", "calibration_path.png"):
         assert (tmp_path / "fig" / name).stat().st_size > 10_000

@@ -342,6 +342,18 @@ def shear_features(curves, max_shift_mm, smooth=PEAK_SMOOTH_MM, half_window=2.5)
                 dilation_total_mm=float(v[-1]), seeds=len(curves))
 
 
+CELL_WINDOWS = (0.01, 0.025)
+"""Periodic cell: peak = maximum of the 0.01-strain moving mean; dilatancy = slope within +-0.025 of it."""
+
+
+def cell_features(curves, max_strain):
+    """Return shear_features of periodic-cell curves (strains), with peak_strain and
+    dilation_total_strain in place of the box's millimetre keys."""
+    f = shear_features(curves, max_strain, *CELL_WINDOWS)
+    f["peak_strain"], f["dilation_total_strain"] = f.pop("peak_disp_mm"), f.pop("dilation_total_mm")
+    return f
+
+
 def mohr_coulomb(normal, shear):
     """Return (phi_deg, cohesion_Pa, phi_through_origin_deg) of a least-squares line tau = c + s tan(phi)."""
     normal, shear = np.asarray(normal, float), np.asarray(shear, float)
