@@ -1,6 +1,7 @@
 """Calibrate both DEM materials against the corn's measured properties (reference study).
 
   /usr/bin/python3 calibration/calibrate.py [--family no-rolling|rolling|both] [--jobs 2] [--verify]
+                                           [--shear-test box|cell]
 
 Targets: peak friction angle 26 deg (Mohr-Coulomb fit of the direct shear peaks through the
 origin, as the corn is cohesionless; the free fit's angle and intercept are reported), constrained
@@ -9,7 +10,9 @@ the dilatancy angle 2 deg. Each trial (a friction, and a rolling coefficient) is
   - density and stiffness from the oedometer (3 seeds): rho_p scaled by 778 / bulk density
     and kn by M_t / M (the deposit is fixed, so both are nearly proportional), re-run until
     within 1 % and 3 % (at most 4 rounds of runs);
-  - the direct shear tests (1, 2, 4 kPa, 2 seeds each) on that material.
+  - the direct shear tests (1, 2, 4 kPa, 2 seeds each) on that material: the 400 mm split box
+    by default, or with --shear-test cell the periodic simple shear cell without walls
+    (calibration/simple_shear.py), whose angles are 5-8 deg below the box's for these discs.
 The trials are chosen by scipy: no rolling, particle friction by root_scalar (brentq on
 [0.1, 1.0]) until |phi - 26| < 0.5 deg; rolling, friction and rolling coefficient by
 least_squares on ((phi - 26) / 0.5 deg, (psi - 2) / 1 deg), bounded; at most 8 and 11 trials.
