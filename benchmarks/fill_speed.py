@@ -29,7 +29,8 @@ def main():
     from yade_scripts import fill, packing
     cfg = fill.load_config(args.preset, args.material, {"run": {"distance_m": args.distance / 1e3}})
     bed = cfg["bed"]
-    info = packing.make_bed(O, cfg["material"], bed["length_m"], bed["depth_m"], bed["seed"], log=lambda *a: None)
+    info = packing.make_bed(O, cfg["material"], bed["length_m"], bed["depth_m"], bed["overfill_m"], bed["seed"],
+                            log=lambda *a: None)
     O.dt = packing.stable_dt(cfg["material"])
     O.run(100, True)
     t0 = time.time()

@@ -27,7 +27,7 @@ PRESETS = ROOT / "studies" / "presets"
 SECTIONS = {
     "material": None,
     "particles": {"d_mean_m", "d_spread"},
-    "bed": {"length_m", "depth_m", "seed"},
+    "bed": {"length_m", "depth_m", "overfill_m", "seed"},
     "bucket": set(bucket_mod.DEFAULTS),
     "motion": {"mode", "speed_m_s", "start_x_m", "engage_m", "dig_angle_deg", "max_depth_m",
                "effective_weight_N", "bucket_mass_kg", "path_file"},
@@ -80,6 +80,7 @@ def check_config(cfg):
     d = cfg["material"]["particles"]["d_mean_m"]
     v.number("bed.length_m", bed["length_m"], lo=20 * d, hi=20.0)
     v.number("bed.depth_m", bed["depth_m"], lo=8 * d, hi=5.0)
+    v.number("bed.overfill_m", bed["overfill_m"], lo=d, hi=bed["depth_m"])
     v.number("--seed", bed["seed"], lo=0, hi=2**31 - 1, integer=True)
     v.choice("motion.mode", mo["mode"], ("path", "free"))
     v.number("--speed", mo["speed_m_s"] * 1e3, lo=0, lo_open=True, hi=2000)
@@ -123,7 +124,8 @@ class FillRun:
         """Make the bed (cached), place the bucket with the tooth engaged, install the engines."""
         from yade import O
         bed, mo = self.cfg["bed"], self.cfg["motion"]
-        self.bed = packing.make_bed(O, self.mat, bed["length_m"], bed["depth_m"], bed["seed"], log=self.log)
+        self.bed = packing.make_bed(O, self.mat, bed["length_m"], bed["depth_m"], bed["overfill_m"], bed["seed"],
+                                    log=self.log)
         x0 = mo["start_x_m"]
         # the levelled bed's mean surface (column tops over the whole bed): a local measure near
         # the start scatters by 1-2 mm, and 1 mm of cut depth is about 2.4 % of the draft

@@ -18,13 +18,15 @@ SETTLE = {"unbalanced_max": 0.01, "ke_ratio_max": 1e-4, "t_min_s": 0.3, "t_min_a
 after at least t_min_s (t_min_after_strike_s for the re-settle after the strike-off, which only
 unloads the top: on the default bed the criterion held after 0.06 s and the mean surface then
 moved by 0.07 mm in 0.3 s more)."""
-OVERFILL = 1.2
-"""A bed is rained 20 % deeper than asked, settled, struck off flat at the asked depth and settled
-again. Rained and settled as it falls, a surface domes by +-10 mm and drops by up to 40 mm within
+"""A bed is rained `overfill` (m) deeper than asked, settled, struck off flat at the asked depth and
+settled again (make_bed). Rained and settled as it falls, a surface domes by +-10 mm and drops by up to 40 mm within
 0.3 m of the end walls, more in a longer and deeper bed (measured on 1.7 x 0.30 and 2.125 x 0.375 m
 beds); the prescribed path's depth of cut followed it, 94-99 mm at 700 mm of drag on the one
 against 99-103 mm on the other (studies/results/domain-size-1.7x0.30-unlevelled.csv), and the
-draft with it (as depth squared)."""
+draft with it (as depth squared). The overfill is a thickness, not a fraction of the depth, so
+that every bed's top layer carries the same preload before the strike-off: with 20 % of the depth
+a bed 25 % deeper (75 mm of overfill against 60 mm) drew 8 % more draft (studies/domain_study.py,
+domain-deep), which is what a thickness tests."""
 
 
 def radius_range(mat):
@@ -95,12 +97,12 @@ def add_box_walls(O, steel_id, walls, t):
             for x, y, hx, hy in walls]
 
 
-def bed_key(mat, length, depth, seed):
+def bed_key(mat, length, depth, overfill, seed):
     """Return the hash of everything that makes a bed: material, size, seed, criterion, code, YADE."""
     from .runtime import yade_version
     src = b"".join(Path(m.__file__).read_bytes() for m in (materials, engines)) + Path(__file__).read_bytes()
     spec = {k: mat[k] for k in ("contact", "rolling", "particles")}
-    spec.update(length=length, depth=depth, seed=seed, settle=SETTLE, overfill=OVERFILL, yade=yade_version(),
+    spec.update(length=length, depth=depth, seed=seed, settle=SETTLE, overfill_m=overfill, yade=yade_version(),
                 code=hashlib.sha256(src).hexdigest())
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
 
@@ -169,18 +171,18 @@ def bulk_density(O, mat, x_lo, x_hi, y_lo, y_hi):
     return mass / ((x_hi - x_lo) * (y_hi - y_lo) * materials.thickness(mat))
 
 
-def make_bed(O, mat, length, depth, seed, log=print, cache=True):
+def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True):
     """Build (or load from the cache, unless cache=False) a bed rained into a box of `length`
-    x (3 depth), settled, struck off flat at `depth` and settled again (OVERFILL).
+    x (3 depth), settled, struck off flat at `depth` and settled again.
 
-    The number of grains rained fills OVERFILL x depth at a packing fraction of 0.82. Returns a dict with
+    The number of grains rained fills depth + overfill (m) at a packing fraction of 0.82. Returns a dict with
     grain and steel material ids, wall ids, surface height, bulk density and the cache key.
     """
-    key = bed_key(mat, length, depth, seed)
+    key = bed_key(mat, length, depth, overfill, seed)
     path = CACHE_DIR / f"bed-{key}.yade.gz"
     info_path = path.with_suffix(".json")
     if not (cache and path.exists() and info_path.exists()):
-        info = _settle_bed(O, mat, length, depth, seed, key, log)
+        info = _settle_bed(O, mat, length, depth, overfill, seed, key, log)
         CACHE_DIR.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(".tmp-" + path.name)
         O.save(str(tmp))
@@ -195,7 +197,7 @@ def make_bed(O, mat, length, depth, seed, log=print, cache=True):
     return info
 
 
-def _settle_bed(O, mat, length, depth, seed, key, log):
+def _settle_bed(O, mat, length, depth, overfill, seed, key, log):
     """Rain and settle the bed; return its info dict."""
     O.reset()
     grain_id, steel_id = materials.add_to_scene(O, mat)
@@ -205,20 +207,20 @@ def _settle_bed(O, mat, length, depth, seed, key, log):
     walls = add_box_walls(O, steel_id, [(0.5 * length, -wall, 0.5 * length + 2 * wall, wall),
                                         (-wall, 1.5 * depth, wall, 1.5 * depth + wall),
                                         (length + wall, 1.5 * depth, wall, 1.5 * depth + wall)], t)
-    n = len(rain(O, mat, grain_id, 0.0, length, 0.0, OVERFILL * depth, seed))
+    n = len(rain(O, mat, grain_id, 0.0, length, 0.0, depth + overfill, seed))
     O.engines = engines.standard(mat, grain_id, steel_id)
     O.dt = stable_dt(mat)
     settle(O, n, mat, log)
     lowest = min(column_tops(O, 2 * wall, length - 2 * wall))
     if lowest < depth:
         raise RuntimeError(f"rained bed too low to strike off at {depth:.3f} m: a column tops out at {lowest:.3f} m "
-                           f"(raise packing.OVERFILL, now {OVERFILL})")
+                           f"(raise bed.overfill_m, now {overfill})")
     struck = strike_off(O, depth)
     n -= struck
     t_settle, unb, ke = settle(O, n, mat, log, t_min_s=SETTLE["t_min_after_strike_s"])
     surf = surface_height(O, 2 * wall, length - 2 * wall)
     rho = bulk_density(O, mat, 0.1 * length, 0.9 * length, 3 * r, surf - 3 * r)
-    info = dict(key=key, grains=n, struck_off=struck, overfill=OVERFILL, length_m=length, depth_m=depth, seed=seed,
+    info = dict(key=key, grains=n, struck_off=struck, overfill_m=overfill, length_m=length, depth_m=depth, seed=seed,
                 grain_mat=grain_id, steel_mat=steel_id, walls=walls, surface_m=surf, bulk_density_kg_m3=rho,
                 settle_time_s=t_settle, settle_unbalanced=unb, settle_ke_ratio=ke, settle_criterion=SETTLE)
     log(f"bed: {n} grains ({struck} struck off) settled in {t_settle:.2f} s simulated (unbalanced {unb:.3g}, "
