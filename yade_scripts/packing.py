@@ -18,15 +18,7 @@ SETTLE = {"unbalanced_max": 0.01, "ke_ratio_max": 1e-4, "t_min_s": 0.3, "t_min_a
 after at least t_min_s (t_min_after_strike_s for the re-settle after the strike-off, which only
 unloads the top: on the default bed the criterion held after 0.06 s and the mean surface then
 moved by 0.07 mm in 0.3 s more)."""
-"""A bed is rained `overfill` (m) deeper than asked, settled, struck off flat at the asked depth and
-settled again (make_bed). Rained and settled as it falls, a surface domes by +-10 mm and drops by up to 40 mm within
-0.3 m of the end walls, more in a longer and deeper bed (measured on 1.7 x 0.30 and 2.125 x 0.375 m
-beds); the prescribed path's depth of cut followed it, 94-99 mm at 700 mm of drag on the one
-against 99-103 mm on the other (studies/results/domain-size-1.7x0.30-unlevelled.csv), and the
-draft with it (as depth squared). The overfill is a thickness, not a fraction of the depth, so
-that every bed's top layer carries the same preload before the strike-off: with 20 % of the depth
-a bed 25 % deeper (75 mm of overfill against 60 mm) drew 8 % more draft (studies/domain_study.py,
-domain-deep), which is what a thickness tests."""
+
 
 
 def radius_range(mat):
@@ -173,7 +165,17 @@ def bulk_density(O, mat, x_lo, x_hi, y_lo, y_hi):
 
 def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True):
     """Build (or load from the cache, unless cache=False) a bed rained into a box of `length`
-    x (3 depth), settled, struck off flat at `depth` and settled again.
+    x (3 depth) to `depth` + `overfill` (m), settled, struck off flat at `depth` and settled again.
+
+    Why the strike-off: rained and settled as it falls, a surface domes by +-10
+    mm and drops by up to 40 mm within 0.3 m of the end walls, more in a longer and deeper bed
+    (measured on 1.7 x 0.30 and 2.125 x 0.375 m beds); the prescribed path's depth of cut
+    followed it, 94-99 mm at 700 mm of drag on the one against 99-103 mm on the other
+    (studies/results/domain-size-1.7x0.30-unlevelled.csv), and the draft with it (as depth
+    squared). The overfill is a thickness, not a fraction of the depth, so that every bed's top
+    layer carries the same preload before the strike-off: with 20 % of the depth a bed 25 %
+    deeper (75 mm of overfill against 60 mm) drew 8 % more draft (studies/domain_study.py,
+    domain-deep), which is what a thickness tests.
 
     The number of grains rained fills depth + overfill (m) at a packing fraction of 0.82. Returns a dict with
     grain and steel material ids, wall ids, surface height, bulk density and the cache key.
