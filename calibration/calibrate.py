@@ -124,7 +124,7 @@ PRIORITY = {"rolling": 0, "no-rolling": 1}
 class Driver:
     def __init__(self, family, base, workdir, jobs, seed, quick, slots=None, shear_test="box"):
         self.family, self.base, self.work = family, base, Path(workdir) / family
-        self.shear_test, self.test = shear_test, SHEAR_TESTS[shear_test]
+        self.test = SHEAR_TESTS[shear_test]
         self.jobs, self.seed, self.quick = jobs, seed, quick
         self.slots = slots or Slots(jobs)
         self.history, self.runs_done, self.runs_reused, self.sim_wall_s = [], 0, 0, 0.0

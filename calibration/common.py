@@ -19,9 +19,12 @@ OVERRIDES = {"kn": ("contact", "kn_N_m"), "friction": ("contact", "friction"),
 """Option (and table column) -> material field: --kn N/m, --friction, --eta-roll, --density kg/m3."""
 
 
-def parser(description):
-    """Return a Parser with the options every calibration scene has."""
+def parser(description, normal_stress=False):
+    """Return a Parser with the options every calibration scene has (and --normal-stress for
+    the shear tests)."""
     ap = validate.ArgumentParser(description=description)
+    if normal_stress:
+        ap.add_argument("--normal-stress", type=float, default=2000.0, help="normal stress in Pa (default 2000)")
     ap.add_argument("--material", required="YADE_BATCH" not in os.environ, help="material TOML")
     ap.add_argument("--out", required="YADE_BATCH" not in os.environ, help="output folder")
     ap.add_argument("--seed", type=int, default=1, help="packing seed")
@@ -32,7 +35,17 @@ def parser(description):
 
 
 def parse(ap, argv=None):
-    """Return options from the command line, or from the yade-batch table line if YADE_BATCH is set."""
+    """Return options from the command line, or from the yade-batch table line if YADE_BATCH is
+    set; the common options (seed, normal stress) are checked."""
+    args = _read(ap, argv)
+    validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
+    if hasattr(args, "normal_stress"):
+        validate.number("--normal-stress", args.normal_stress, lo=50, hi=1e6)
+    return args
+
+
+def _read(ap, argv):
+    """Return the options of the command line or of the yade-batch table line."""
     if os.environ.get("YADE_BATCH"):
         from yade import utils
         defaults = {a.dest: a.default for a in ap._actions if a.dest != "help"}

@@ -34,16 +34,13 @@ shear stress)."""
 
 
 def options(argv=None):
-    ap = common.parser(__doc__.splitlines()[0])
-    ap.add_argument("--normal-stress", type=float, default=2000.0, help="normal stress in Pa (default 2000)")
+    ap = common.parser(__doc__.splitlines()[0], normal_stress=True)
     ap.add_argument("--rate", type=float, default=20.0, help="shear rate in mm/s (default 20)")
     ap.add_argument("--box-length", type=float, default=400.0, help="inner box length in mm (default 400)")
     ap.add_argument("--box-height", type=float, default=200.0, help="sample height in mm (default 200)")
     ap.add_argument("--max-shift", type=float, default=40.0, help="shear displacement in mm (default 40)")
     args = common.parse(ap, argv)
-    validate.number("--normal-stress", args.normal_stress, lo=50, hi=1e6)
     validate.number("--rate", args.rate, lo=0, lo_open=True, hi=500)
-    validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
     mat = common.material(args)
     d = mat["particles"]["d_mean_m"] * 1e3
     validate.number("--box-length", args.box_length, lo=10 * d, hi=2000)

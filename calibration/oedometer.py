@@ -45,7 +45,6 @@ def options(argv=None):
                     help="square lattice of equal discs instead of a rained fill (known answer, for tests)")
     args = common.parse(ap, argv)
     validate.number("--peak-stress", args.peak_stress, lo=M_RANGE_PA[1], hi=1e7)
-    validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
     mat = common.material(args)
     d = mat["particles"]["d_mean_m"] * 1e3
     validate.number("--cell-length", args.cell_length, lo=10 * d, hi=2000)

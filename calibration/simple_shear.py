@@ -31,17 +31,14 @@ COLUMNS = ["shear_strain", "shear_stress_Pa", "normal_stress_Pa", "lateral_stres
 
 
 def options(argv=None):
-    ap = common.parser(__doc__.splitlines()[0])
-    ap.add_argument("--normal-stress", type=float, default=2000.0, help="normal stress in Pa (default 2000)")
+    ap = common.parser(__doc__.splitlines()[0], normal_stress=True)
     ap.add_argument("--rate", type=float, default=0.2, help="shear strain rate in 1/s (default 0.2)")
     ap.add_argument("--cell", type=float, default=30.0, help="cell side in mean diameters (default 30)")
     ap.add_argument("--max-strain", type=float, default=0.5, help="shear strain at the end (default 0.5)")
     args = common.parse(ap, argv)
-    validate.number("--normal-stress", args.normal_stress, lo=50, hi=1e6)
     validate.number("--rate", args.rate, lo=0, lo_open=True, hi=5)
     validate.number("--cell", args.cell, lo=10, hi=100)
     validate.number("--max-strain", args.max_strain, lo=0.1, hi=2)
-    validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
     return args, common.material(args)
 
 

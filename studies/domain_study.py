@@ -66,7 +66,6 @@ def main(argv=None):
     args = ap.parse_args(argv)
     out, runs = Path(args.out), Path(args.runs)
     out.mkdir(parents=True, exist_ok=True)
-    runs.mkdir(parents=True, exist_ok=True)
     presets = ["default"] + args.larger
     cases = [(p, s) for p in reversed(presets) for s in args.seeds]
     jobs = {runs / batch.run_name(p, MATERIAL, s): batch.fill_args(p, MATERIAL, s) for p, s in cases}

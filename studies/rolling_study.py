@@ -64,7 +64,6 @@ def main():
     args = ap.parse_args()
     out, runs = Path(args.out), Path(args.runs)
     out.mkdir(parents=True, exist_ok=True)
-    runs.mkdir(parents=True, exist_ok=True)
     jobs = {(name, s): runs / batch.run_name(args.preset, MATERIALS[name], s) for s in args.seeds for name in MATERIALS}
     batch.fills({run: batch.fill_args(args.preset, MATERIALS[name], s) for (name, s), run in jobs.items()})
     first = [jobs[name, args.seeds[0]] for name in MATERIALS]
