@@ -1,12 +1,17 @@
 """Running fills as concurrent single-thread processes that resume: shared by the studies.
 
 A fill whose record is complete is reused, an interrupted one resumes from its checkpoint,
-anything else starts afresh; so a study can be killed and started again. Fills are named by
-what makes them (`run_name`) in one folder shared by the studies (FILLS), so a fill two studies
-need (the domain study's default is the rolling study's no-rolling fill) runs once.
+anything else starts afresh; so a study can be killed and started again. Fills live in one
+folder shared by the studies (FILLS), named by a hash of their parameters (`run_name`): a fill
+two studies need (the domain study's default is the rolling study's no-rolling fill) runs once,
+two presets that make the same scene share it, and a recalibrated material or an edited preset
+gets a new folder instead of a stale record. The key holds the parameters, not the code: after
+a change of the library that moves results (the regression test tells), move the store aside.
 """
 import concurrent.futures as cf
 import fcntl
+import hashlib
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -19,9 +24,23 @@ from yade_scripts import records  # noqa: E402
 FILLS = ROOT / "runs" / "fills"
 
 
+def parameters_key(parameters):
+    """Return the 10-hex-digit key of a fill's parameters (as saved in its meta.json): the scene
+    and the material's physics, not the preset's name, the material file's place or its
+    [calibration] provenance."""
+    p = json.loads(json.dumps(parameters, default=str))
+    p.pop("preset", None)
+    for k in ("source_file", "calibration", "description"):
+        p["material"].pop(k, None)
+    return hashlib.sha256(json.dumps(p, sort_keys=True).encode()).hexdigest()[:10]
+
+
 def run_name(preset, material, seed):
-    """Return the folder name of the fill of `preset` with the material file `material` and `seed`."""
-    return f"{preset}-{Path(material).stem}-s{seed}"
+    """Return the folder name of the fill of `preset` with the material file `material` and `seed`:
+    <material stem>-s<seed>-<parameters_key>."""
+    from yade_scripts.fill import load_config
+    cfg = load_config(preset, str(material), {"bed": {"seed": seed}})
+    return f"{Path(material).stem}-s{seed}-{parameters_key(cfg)}"
 
 
 def fill_args(preset, material, seed):

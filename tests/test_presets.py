@@ -1,6 +1,6 @@
 """Presets: every one loads and passes the checks; the domain check's beds are the default's
 with the length and depth (domain-large), the length only (domain-long) or the depth only
-(domain-deep) 1.25 x the default's."""
+(domain-deep) 1.25 x the default's; the fill store names fills by their scene."""
 import pytest
 
 from yade_scripts import fill
@@ -20,3 +20,25 @@ def test_domain_presets_are_the_default_on_a_bed_25_percent_larger(name, scaled)
     assert large["bed"]["seed"] == default["bed"]["seed"]
     for section in ("material", "bucket", "motion", "run"):
         assert large[section] == default[section]
+
+
+def test_fill_store_names_are_keyed_by_the_scene_not_the_preset_name():
+    """studies/batch.run_name: the same scene under two preset names shares one folder; a
+    changed seed, bed or material physics gets a new one; provenance does not count."""
+    import copy
+
+    from studies import batch
+    mat = "calibration/materials/corn-no-rolling.toml"
+    cfg = fill.load_config("default", mat, {"bed": {"seed": 3}})
+    assert batch.run_name("default", mat, 3) == f"corn-no-rolling-s3-{batch.parameters_key(cfg)}"
+    renamed = dict(copy.deepcopy(cfg), preset="another-name")
+    renamed["material"]["calibration"] = {"date": "another day"}
+    assert batch.parameters_key(renamed) == batch.parameters_key(cfg)
+    for section, key, value in (("bed", "seed", 4), ("bed", "depth_m", 0.3), ("material", "name", "x")):
+        changed = copy.deepcopy(cfg)
+        changed[section][key] = value
+        assert batch.parameters_key(changed) != batch.parameters_key(cfg)
+    stiffer = copy.deepcopy(cfg)
+    stiffer["material"]["contact"]["kn_N_m"] *= 1.01
+    assert batch.parameters_key(stiffer) != batch.parameters_key(cfg)
+    assert batch.run_name("domain-large", mat, 3) != batch.run_name("default", mat, 3)
