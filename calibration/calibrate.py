@@ -1,7 +1,7 @@
 """Calibrate both DEM materials against the corn's measured properties (reference study).
 
   /usr/bin/python3 calibration/calibrate.py [--family no-rolling|rolling|both] [--jobs 2] [--verify]
-                                           [--shear-test box|cell]
+                                           [--shear-test cell|box]
 
 Targets: peak friction angle 26 deg (Mohr-Coulomb fit of the direct shear peaks through the
 origin, as the corn is cohesionless; the free fit's angle and intercept are reported), constrained
@@ -10,9 +10,9 @@ the dilatancy angle 2 deg. Each trial (a friction, and a rolling coefficient) is
   - density and stiffness from the oedometer (3 seeds): rho_p scaled by 778 / bulk density
     and kn by M_t / M (the deposit is fixed, so both are nearly proportional), re-run until
     within 1 % and 3 % (at most 4 rounds of runs);
-  - the direct shear tests (1, 2, 4 kPa, 2 seeds each) on that material: the 400 mm split box
-    by default, or with --shear-test cell the periodic simple shear cell without walls
-    (calibration/simple_shear.py), whose angles are 5-8 deg below the box's for these discs.
+  - the shear tests (1, 2, 4 kPa, 2 seeds each) on that material: by default the periodic
+    simple shear cell without walls (calibration/simple_shear.py), or with --shear-test box the
+    400 mm split box, whose walls add 3-7 deg to these discs and whose angle falls with its size.
 The trials are chosen by scipy: no rolling, particle friction by root_scalar (brentq on
 [0.1, 1.0]) until |phi - 26| < 0.5 deg; rolling, friction and rolling coefficient by
 least_squares on ((phi - 26) / 0.5 deg, (psi - 2) / 1 deg), bounded; at most 8 and 11 trials.
@@ -347,7 +347,7 @@ def calibrate_family(fam, path, args, slots):
         | ({"psi_deg": TARGETS["psi_deg"]} if rolling else {}),
         "targets_source": SOURCE,
         "normal_stresses_Pa": drv.stresses,
-        "method": "calibration/calibrate.py from calibration/seeds/: oedometer (M, bulk density; 3 seeds), "
+        "method": f"calibration/calibrate.py from {Path(args.seeds).name}/: oedometer (M, bulk density; 3 seeds), "
                   f"{drv.test['name'].split(',')[0]} (Mohr-Coulomb through the origin of the peaks of "
                   f"{1 if args.quick else SHEAR_SEEDS}-seed mean curves)",
         "shear_test": drv.test["name"],
@@ -373,7 +373,7 @@ def main(argv=None):
     ap.add_argument("--workdir", default=str(HERE / "runs"), help="folder of the runs (resumable)")
     ap.add_argument("--seeds", default=str(HERE / "seeds"), help="folder of the starting materials")
     ap.add_argument("--materials", default=str(HERE / "materials"), help="folder the calibrated files go to")
-    ap.add_argument("--shear-test", default="box", help="box (split box, default) or cell (periodic, no walls)")
+    ap.add_argument("--shear-test", default="cell", help="cell (periodic, no walls; default) or box (split box)")
     ap.add_argument("--quick", action="store_true", help="tiny calibration (small boxes, 2 stresses) for tests")
     ap.add_argument("--verify", action="store_true",
                     help="re-run the written material files' tests in a fresh folder and compare with [calibration.achieved]")

@@ -4,7 +4,7 @@ oedometer loops and the calibration path.
   /usr/bin/python3 postproc/calibration_plots.py calibration/runs/no-rolling [--out DIR]
 
 The final trial is the last row of history.csv; its folder holds the shear_<S>Pa_seed<N> (split
-box) or cell_<S>Pa_seed<N> (periodic cell, --shear-test cell) and oedometer_seed<N> record
+box) or cell_<S>Pa_seed<N> (periodic cell) and oedometer_seed<N> record
 folders and the driver's shear_envelope.json or cell_envelope.json (peaks of the seed-mean curves).
 """
 import argparse
@@ -36,13 +36,17 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("family_dir")
     ap.add_argument("--out")
-    ap.add_argument("--shear-test", default="box", choices=("box", "cell"), help="the calibration's shear test")
+    ap.add_argument("--shear-test", choices=("box", "cell"),
+                    help="the calibration's shear test (default: the one whose envelope the final folder holds)")
     args = ap.parse_args(argv)
     fam = Path(args.family_dir)
     out = Path(args.out or fam)
     out.mkdir(parents=True, exist_ok=True)
     folder, hist = final_folder(fam)
-    box = args.shear_test == "box"
+    found = [t for t, f in (("box", "shear_envelope.json"), ("cell", "cell_envelope.json")) if (folder / f).exists()]
+    if args.shear_test is None and len(found) != 1:
+        raise SystemExit(f"--shear-test: {folder} holds {' and '.join(found) or 'no'} envelope(s); name box or cell")
+    box = (args.shear_test or found[0]) == "box"
     env = json.loads((folder / ("shear_envelope.json" if box else "cell_envelope.json")).read_text())
     u_col, v_col = ("shear_disp_mm", "vertical_disp_mm") if box else ("shear_strain", "vertical_strain")
     fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(15, 4))
