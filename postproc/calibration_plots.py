@@ -62,7 +62,7 @@ def main(argv=None):
         a2.plot(u, np.mean([c[v_col][:n] for c in curves], 0), color=color, label=f"{float(stress) / 1e3:.0f} kPa")
     a1.set(xlabel="shear displacement (mm)" if box else "shear strain", ylabel="shear stress (kPa)",
            title="direct shear" if box else "simple shear, periodic cell")
-    a2.set(xlabel=a1.get_xlabel(), ylabel=("vertical displacement (mm" if box else "vertical strain (") + ", + = dilation)",
+    a2.set(xlabel=a1.get_xlabel(), ylabel="vertical displacement (mm, + = dilation)" if box else "vertical strain (+ = dilation)",
            title="dilation")
     feats = env["seed_mean_features"].values()
     sig = np.array([f["peak_normal_stress_Pa"] for f in feats])
