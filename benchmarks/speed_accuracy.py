@@ -4,8 +4,9 @@ drag speeds and seeds, then charts the windowed mean draft against wall time.
   /usr/bin/python3 benchmarks/speed_accuracy.py [--speeds 10 50 200] [--seeds 1 2 3] [--out DIR]
   /usr/bin/python3 benchmarks/speed_accuracy.py --preset default --distance 100 --window 40 100 --seeds 1
 
-The rig drags at 10 mm/s; the slowest speed is the reference. Runs go two at a time and
-resume (studies/batch.py). Writes speed_accuracy-<preset>.csv and .png to --out.
+The rig drags at 10 mm/s; the slowest speed is the reference. Runs go two at a time, resume
+and live in the studies' fill store (studies/batch.py: the default preset's 200 mm/s, 800 mm
+fill is the studies' default fill). Writes speed_accuracy-<preset>-d<distance>.csv and .png to --out.
 """
 import argparse
 import sys
@@ -30,13 +31,13 @@ def main():
     ap.add_argument("--preset", default="quick")
     ap.add_argument("--distance", type=float, default=150, help="drag distance in mm (default 150)")
     ap.add_argument("--window", type=float, nargs=2, default=[90, 150], help="draft window in mm (default 90 150)")
-    ap.add_argument("--out", default=str(ROOT / "runs" / "speed_accuracy"))
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"), help="folder of the table and chart")
+    ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with the studies)")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = {(v, s): out / f"{args.preset}-d{args.distance:g}-v{v:g}-s{s}" for s in args.seeds for v in args.speeds}
-    batch.fills({run: ["--preset", args.preset, "--distance", args.distance, "--speed", v, "--seed", s, "--no-figures"]
-                 for (v, s), run in jobs.items()})
+    jobs = batch.store({(v, s): dict(preset=args.preset, seed=s, distance_mm=args.distance, speed_mm_s=v)
+                        for s in args.seeds for v in args.speeds}, args.runs)
     rows = []
     for (v, s), run in jobs.items():
         meta, force = load_fill(run)
@@ -45,7 +46,7 @@ def main():
                          fill_mass_kg=float(force.fill_mass_kg.iloc[-1])))
         print(rows[-1], flush=True)
     df = pd.DataFrame(rows).sort_values(["speed_mm_s", "seed"])
-    df.to_csv(out / f"speed_accuracy-{args.preset}.csv", index=False)
+    df.to_csv(out / f"speed_accuracy-{args.preset}-d{args.distance:g}.csv", index=False)
     g = df.groupby("speed_mm_s").agg(draft=("draft_N", "mean"), sd=("draft_N", "std"), wall=("wall_s", "mean"))
     ref = g.draft.iloc[0]
     g["error_vs_slowest_pct"] = 100 * (g.draft / ref - 1)
@@ -59,7 +60,7 @@ def main():
     ax.set_ylabel(f"mean draft {args.window[0]:g}-{args.window[1]:g} mm (N, 200 mm width)")
     ax.set_title(f"{args.preset} preset: drag speed, {len(args.seeds)} seeds (mean +- sd)")
     ax.grid(alpha=0.3)
-    fig.savefig(out / f"speed_accuracy-{args.preset}.png", dpi=120, bbox_inches="tight")
+    fig.savefig(out / f"speed_accuracy-{args.preset}-d{args.distance:g}.png", dpi=120, bbox_inches="tight")
 
 
 if __name__ == "__main__":

@@ -68,8 +68,8 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     presets = ["default"] + args.larger
     cases = [(p, s) for p in reversed(presets) for s in args.seeds]
-    jobs = {runs / batch.run_name(p, MATERIAL, s): batch.fill_args(p, MATERIAL, s) for p, s in cases}
-    rows = [row(p, run) for (p, _), run in zip(cases, batch.fills(jobs))]
+    folders = batch.store({(p, s): dict(preset=p, material=MATERIAL, seed=s) for p, s in cases}, runs)
+    rows = [row(p, folders[p, s]) for p, s in cases]
     cols = list(rows[0])
     records.write_csv(out / "domain-size.csv", cols, [[r[c] for c in cols] for r in rows])
     draft = {p: np.array([r["mean_draft_N_600_800"] for r in rows if r["preset"] == p]) for p in presets}

@@ -64,8 +64,8 @@ def main():
     args = ap.parse_args()
     out, runs = Path(args.out), Path(args.runs)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = {(name, s): runs / batch.run_name(args.preset, MATERIALS[name], s) for s in args.seeds for name in MATERIALS}
-    batch.fills({run: batch.fill_args(args.preset, MATERIALS[name], s) for (name, s), run in jobs.items()})
+    jobs = batch.store({(name, s): dict(preset=args.preset, material=MATERIALS[name], seed=s)
+                        for s in args.seeds for name in MATERIALS}, runs)
     first = [jobs[name, args.seeds[0]] for name in MATERIALS]
     subprocess.run(["/usr/bin/python3", str(ROOT / "postproc/compare.py"), *map(str, first), "--out",
                     str(out / "comparison")], check=True)
