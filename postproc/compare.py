@@ -21,6 +21,10 @@ from postproc.records import IncompleteRecord, load_fill, windowed_mean  # noqa:
 
 SURFACE_MARKS_MM = (200, 400, 600, 800)
 PDR_MARKS_MM = (100, 500, 800)
+HEAVE_HALF_WIDTH_MM = 50.0
+"""The upheave (the paper's free-surface comparison: material heaves up right above the tooth) is
+the mean free surface within +-50 mm of the tooth tip's x, above the undisturbed bed's mean
+surface along the drag path (snap_0mm)."""
 
 
 def label(meta):
@@ -39,6 +43,13 @@ def summarise(folder):
                fill_mass_kg_end=float(force.iloc[(force.disp_mm - dist).abs().argmin()].fill_mass_kg),
                fill_volume_L_end=1e3 * float(force.iloc[(force.disp_mm - dist).abs().argmin()].fill_volume_m3))
     phi = meta["parameters"]["material"].get("calibration", {}).get("achieved", {}).get("phi_deg")
+    x0 = meta["parameters"]["motion"]["start_x_m"] * 1e3
+    surface0 = flow.mean_surface(pd.read_csv(Path(folder) / "snap_0mm.csv"), x0, x0 + dist)
+    for d in SURFACE_MARKS_MM:
+        p = Path(folder) / f"snap_{d}mm.csv"
+        if p.exists():
+            tip_x = float(force.iloc[(force.disp_mm - d).abs().argmin()].bucket_x_mm)
+            out[f"heave_mm_{d}mm"] = flow.heave(pd.read_csv(p), tip_x, surface0, HEAVE_HALF_WIDTH_MM)
     for d in PDR_MARKS_MM:
         p = Path(folder) / f"pdr_{d}mm.csv"
         if p.exists():

@@ -1,5 +1,5 @@
 """Bed, flow-zone and surface measures from fill records (no YADE): free surface, packing
-fraction, PDR zones, shear band angle."""
+fraction, upheave, PDR zones, shear band angle."""
 import math
 
 import numpy as np
@@ -18,6 +18,12 @@ def mean_surface(snap, x_lo_mm, x_hi_mm):
     """Return the mean height (mm) of the free surface between x_lo_mm and x_hi_mm."""
     x, y = free_surface(snap)
     return float(y[(x >= x_lo_mm) & (x <= x_hi_mm)].mean())
+
+
+def heave(snap, tip_x_mm, surface_mm, half_width_mm=50.0):
+    """Return the upheave (mm): the mean free surface within half_width_mm of the tooth tip's x,
+    above surface_mm (the undisturbed bed's)."""
+    return mean_surface(snap, tip_x_mm - half_width_mm, tip_x_mm + half_width_mm) - surface_mm
 
 
 def packing_fraction(snap, x_lo_mm, x_hi_mm, top_mm, bottom_mm):

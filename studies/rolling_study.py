@@ -9,7 +9,7 @@ processes; a fill whose record is complete is reused and an interrupted one is r
 checkpoint, so the study can be killed and started again; the fills live in --runs, shared with
 the domain study (its default fills are this study's no-rolling ones). The comparison's figures and report
 are those of the first seed (<out>/comparison); <out>/seeds.csv holds every seed's draft over
-the last quarter of the drag, fill and shear-band angle at the end, and <out>/seeds.json the
+the last quarter of the drag, fill, shear-band angle, upheave above the tooth and PDR zone areas at the end, and <out>/seeds.json the
 seed means, their standard deviations and the draft ratio (rolling / no rolling) with its
 standard error (records only are read).
 """
@@ -30,7 +30,8 @@ from yade_scripts import records  # noqa: E402
 
 MATERIALS = {"no-rolling": ROOT / "calibration/materials/corn-no-rolling.toml",
              "rolling": ROOT / "calibration/materials/corn-rolling.toml"}
-FEATURES = ("mean_draft_N_last_quarter", "fill_mass_kg_end", "shear_band_deg_800mm")
+FEATURES = ("mean_draft_N_last_quarter", "fill_mass_kg_end", "shear_band_deg_800mm", "heave_mm_800mm",
+            "moving_area_m2_800mm", "shear_zone_area_m2_800mm")
 
 
 def seed_table(runs, seeds, out):

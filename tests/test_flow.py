@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from postproc.flow import packing_fraction, shear_band_angle
+from postproc.flow import heave, packing_fraction, shear_band_angle
 
 
 def lattice(r_mm, length_mm, height_mm):
@@ -16,6 +16,14 @@ def lattice(r_mm, length_mm, height_mm):
 def test_packing_fraction_of_a_square_lattice_is_pi_over_4():
     snap = lattice(5.0, 1000.0, 300.0)
     assert abs(packing_fraction(snap, 0.0, 1000.0, 25, 125) - math.pi / 4) < 1e-9
+
+
+def test_heave_is_the_height_of_a_mound_over_the_tooth():
+    bed = lattice(5.0, 1000.0, 200.0)
+    mound = lattice(5.0, 200.0, 30.0).assign(x_mm=lambda d: d.x_mm + 400.0, y_mm=lambda d: d.y_mm + 200.0)
+    snap = pd.concat([bed, mound])  # a 30 mm (3-grain) mound over x = 400..600 mm on a 200 mm bed
+    assert heave(snap, 500.0, 200.0) == 30.0
+    assert heave(snap, 800.0, 200.0) == 0.0
 
 
 def test_shear_band_angle_finds_the_front_of_a_wedge():
