@@ -1,6 +1,6 @@
 """Domain-size check: the default fill and the same fill on a bed 25 % longer and 25 % deeper.
 
-  /usr/bin/python3 studies/domain_study.py [--seeds 1 2] [--larger domain-large domain-long domain-deep]
+  /usr/bin/python3 studies/domain_study.py [--seeds 1 2 3] [--larger domain-large domain-long domain-deep]
                                            [--out runs/domain-study] [--runs runs/fills]
 
 Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3 % between the
@@ -58,7 +58,7 @@ def row(preset, folder):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--larger", nargs="+", default=["domain-large"], choices=LARGER,
                     help="the larger beds to compare with the default (default: domain-large)")
     ap.add_argument("--out", default=str(ROOT / "runs" / "domain-study"), help="folder of the summary")
