@@ -7,11 +7,12 @@ then the comparison report (postproc/compare.py) and the scatter over seeds.
 Each seed makes its own bed for each material. The fills run as concurrent single-thread
 processes; a fill whose record is complete is reused and an interrupted one is resumed from its
 checkpoint, so the study can be killed and started again; the fills live in --runs, shared with
-the domain study (its default fills are this study's no-rolling ones). The comparison's figures and report
-are those of the first seed (<out>/comparison); <out>/seeds.csv holds every seed's draft over
-the last quarter of the drag, fill, shear-band angle, upheave above the tooth and PDR zone areas at the end, and <out>/seeds.json the
-seed means, their standard deviations and the draft ratio (rolling / no rolling) with its
-standard error (records only are read).
+the domain study (its default fills are this study's no-rolling ones). The comparison's
+figures and report are those of the first seed (<out>/comparison); <out>/seeds.csv holds every
+seed's draft over the last quarter of the drag and, at the end, its fill, shear-band angle,
+upheave above the tooth and PDR zone areas; <out>/seeds.json the seed means, their standard
+deviations and the draft ratio (rolling / no rolling) with its standard error (records only
+are read).
 """
 import argparse
 import math
