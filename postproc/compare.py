@@ -21,10 +21,6 @@ from postproc.records import IncompleteRecord, load_fill, windowed_mean  # noqa:
 
 SURFACE_MARKS_MM = (200, 400, 600, 800)
 PDR_MARKS_MM = (100, 500, 800)
-HEAVE_HALF_WIDTH_MM = 50.0
-"""The upheave (the paper's free-surface comparison: material heaves up right above the tooth) is
-the mean free surface within +-50 mm of the tooth tip's x, above the undisturbed bed's mean
-surface along the drag path (snap_0mm)."""
 
 
 def label(meta):
@@ -49,7 +45,7 @@ def summarise(folder):
         p = Path(folder) / f"snap_{d}mm.csv"
         if p.exists():
             tip_x = float(force.iloc[(force.disp_mm - d).abs().argmin()].bucket_x_mm)
-            out[f"heave_mm_{d}mm"] = flow.heave(pd.read_csv(p), tip_x, surface0, HEAVE_HALF_WIDTH_MM)
+            out[f"heave_mm_{d}mm"] = flow.heave(pd.read_csv(p), tip_x, surface0)  # vs the undisturbed surface along the path
     for d in PDR_MARKS_MM:
         p = Path(folder) / f"pdr_{d}mm.csv"
         if p.exists():

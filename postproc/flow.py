@@ -22,7 +22,8 @@ def mean_surface(snap, x_lo_mm, x_hi_mm):
 
 def heave(snap, tip_x_mm, surface_mm, half_width_mm=50.0):
     """Return the upheave (mm): the mean free surface within half_width_mm of the tooth tip's x,
-    above surface_mm (the undisturbed bed's)."""
+    above surface_mm (the undisturbed bed's). The reference study compares the free surface by
+    how the material heaves up right above the tooth; +-50 mm is about the tooth's length."""
     return mean_surface(snap, tip_x_mm - half_width_mm, tip_x_mm + half_width_mm) - surface_mm
 
 
