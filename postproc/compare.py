@@ -45,7 +45,7 @@ def summarise(folder):
         p = Path(folder) / f"snap_{d}mm.csv"
         if p.exists():
             tip_x = float(force.iloc[(force.disp_mm - d).abs().argmin()].bucket_x_mm)
-            out[f"heave_mm_{d}mm"] = flow.heave(pd.read_csv(p), tip_x, surface0)  # vs the undisturbed surface along the path
+            out[f"heave_mm_{d}mm"] = flow.heave(pd.read_csv(p), tip_x, surface0)
     for d in PDR_MARKS_MM:
         p = Path(folder) / f"pdr_{d}mm.csv"
         if p.exists():
