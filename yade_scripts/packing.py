@@ -13,12 +13,16 @@ from pathlib import Path
 from . import engines, materials
 
 CACHE_DIR = Path(os.environ.get("CORN_DEM_CACHE", Path(__file__).resolve().parents[1] / ".cache" / "beds"))
-SETTLE = {"unbalanced_max": 0.01, "ke_ratio_max": 1e-4, "t_min_s": 0.3, "t_min_after_strike_s": 0.05, "t_max_s": 10.0}
+SETTLE = {"unbalanced_max": 0.01, "ke_ratio_max": 1e-4, "t_min_s": 0.3, "t_min_after_strike_s": 0.05, "t_max_s": 10.0,
+          "dt_safety": 1.0}
 """Settled when unbalanced force ratio < unbalanced_max and kinetic energy / (N m g d) < ke_ratio_max,
 after at least t_min_s (t_min_after_strike_s for the re-settle after the strike-off, which only
 unloads the top: on the default bed the criterion held after 0.06 s and the mean surface then
-moved by 0.07 mm in 0.3 s more)."""
-
+moved by 0.07 mm in 0.3 s more). A bed is rained and settled at stable_dt(mat, dt_safety); a
+settled bed is a static state, so the run's own time step need not be the same. Default bed,
+seed 1, at 0.6 against 1.0: 24 901 against 14 508 steps to settle after the rain, 1290 against
+1285 grains struck off, surface 368.4 against 369.4 mm, bulk density 782 against 783 kg/m3
+(1.2: 13 104 steps, 786 kg/m3: no faster, as the rain then takes longer to settle)."""
 
 
 def radius_range(mat):
@@ -173,9 +177,7 @@ def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True):
     followed it, 94-99 mm at 700 mm of drag on the one against 99-103 mm on the other
     (studies/results/domain-size-1.7x0.30-unlevelled.csv), and the draft with it (as depth
     squared). The overfill is a thickness, not a fraction of the depth, so that every bed's top
-    layer carries the same preload before the strike-off: with 20 % of the depth a bed 25 %
-    deeper (75 mm of overfill against 60 mm) drew 8 % more draft (studies/domain_study.py,
-    domain-deep), which is what a thickness tests.
+    layer carries the same preload before the strike-off, and a deeper bed differs only in depth.
 
     The number of grains rained fills depth + overfill (m) at a packing fraction of 0.82. Returns a dict with
     grain and steel material ids, wall ids, surface height, bulk density and the cache key.
@@ -211,7 +213,7 @@ def _settle_bed(O, mat, length, depth, overfill, seed, key, log):
                                         (length + wall, 1.5 * depth, wall, 1.5 * depth + wall)], t)
     n = len(rain(O, mat, grain_id, 0.0, length, 0.0, depth + overfill, seed))
     O.engines = engines.standard(mat, grain_id, steel_id)
-    O.dt = stable_dt(mat)
+    O.dt = stable_dt(mat, SETTLE["dt_safety"])
     settle(O, n, mat, log)
     lowest = min(column_tops(O, 2 * wall, length - 2 * wall))
     if lowest < depth:
