@@ -97,6 +97,12 @@ def switch_to_material(O, mat, grains):
     O.dt = packing.stable_dt(mat)
 
 
+def set_rolling(O, on):
+    """Switch every material's momentRotationLaw; contacts made before keep theirs (pitfall 5)."""
+    for m in O.materials:
+        m.momentRotationLaw = bool(on)
+
+
 def consolidate(O, platen, target_N, k_min, v_max, tol=0.02, hold_s=0.05, t_max_s=5.0, every=10):
     """Servo the platen to target_N until the force stays within tol for hold_s; return time (s)."""
     t0, t_ok = O.time, None
@@ -201,11 +207,17 @@ class PeriodicCell:
     """Periodic square cell of discs, side `size` (m), without walls or gravity.
 
     Made as a seeded loose cloud, compressed isotropically to `stress` (Pa) with the DEPOSIT
-    values, switched to the material's and brought back to `stress`; then sheared in simple
+    values and without rolling resistance, switched to the material's (contacts renewed, pitfall 5)
+    and brought back to `stress`; then sheared in simple
     shear (velGrad xy) at constant width and constant normal stress (servo on yy). The cell's z
     period is Z_DIAMETERS mean diameters, more than two of the largest discs, so that no disc
     touches an image of itself across z; z is not a degree of freedom. Stresses are YADE's
     Love-Weber stress of the cell scaled to the 2D convention (force / (length x t)).
+
+    Why rolling resistance is off while the cloud is compressed: a rained bed packs denser than
+    an isotropic compression with it (rolling material: packing fraction 0.803 in the bucket's
+    bed against 0.777 in the cell), and a looser sample is weaker; without it the cell reaches
+    the bed's packing, as the no-rolling material does (0.80 in both).
     """
 
     Z_DIAMETERS = 4.0
@@ -230,7 +242,12 @@ class PeriodicCell:
         self.moduli = {}  # axis -> (block of stiffness_every steps, affine modulus)
         O.cell.hSize = Matrix3(size, 0, 0, 0, max(y for (_, y), _ in pts) + r_max, 0, 0, 0, self.z)
         self.grains = packing.add_discs(O, deposit, grain, pts)
+        rolling = mat["rolling"]["enabled"]
+        set_rolling(O, False)
         self.compress(O, stress, loose=True)
+        if rolling:
+            set_rolling(O, True)
+            O.interactions.clear()
         switch_to_material(O, mat, self.grains)
         self.compress(O, stress)
 
