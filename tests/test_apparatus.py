@@ -116,3 +116,15 @@ def test_periodic_frictionless_cell_is_weak(tmp_path):
     meta, _ = simple_shear(tmp_path, "mu0", 0.0)
     assert math.degrees(math.atan(meta["residual_ratio"])) < 9
     assert abs(meta["dilation_total_strain"]) < 0.01
+
+
+def test_periodic_cell_renews_contacts_with_rolling_resistance(yade_O):
+    """The cell's cloud is compressed without rolling resistance and then switched to it: every
+    contact of the sample must carry the rolling law and stiffness afterwards (pitfall 5: contact
+    physics is fixed when a contact forms, so without the renewal the old contacts roll freely)."""
+    from yade_scripts import apparatus, materials
+    mat = materials.load(ROOT / "calibration/materials/corn-rolling.toml")
+    apparatus.PeriodicCell(yade_O, mat, 12 * mat["particles"]["d_mean_m"], 2000.0, seed=1)
+    real = [i for i in yade_O.interactions if i.isReal]
+    assert len(real) > 100
+    assert all(i.phys.momentRotationLaw and i.phys.kr > 0 for i in real)
