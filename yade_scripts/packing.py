@@ -20,9 +20,16 @@ after at least t_min_s (t_min_after_strike_s for the re-settle after the strike-
 unloads the top: on the default bed the criterion held after 0.06 s and the mean surface then
 moved by 0.07 mm in 0.3 s more). A bed is rained and settled at stable_dt(mat, dt_safety); a
 settled bed is a static state, so the run's own time step need not be the same. Default bed,
-seed 1, at 0.6 against 1.0: 24 901 against 14 508 steps to settle after the rain, 1290 against
-1285 grains struck off, surface 368.4 against 369.4 mm, bulk density 782 against 783 kg/m3
-(1.2: 13 104 steps, 786 kg/m3: no faster, as the rain then takes longer to settle)."""
+seed 1, rained from a cloud at 0.35, at 0.6 against 1.0: 24 901 against 14 508 steps to settle
+after the rain, 1290 against 1285 grains struck off, surface 368.4 against 369.4 mm, bulk density
+782 against 783 kg/m3 (1.2: 13 104 steps, 786 kg/m3: no faster, as the rain then takes longer
+to settle)."""
+
+RAIN_FRACTION = 0.5
+"""Packing fraction of the loose cloud that is rained (the highest grains fall about 0.6 x the
+rained depth). Default bed at dt_safety 1.0: a cloud at 0.35 (fall about 1.3 x the depth) took
+14 508 steps to settle and gave 783 kg/m3, one at 0.5 10 075 steps and 775 kg/m3 (target 778):
+30 % faster and 1 % looser. Every sample is rained from it: bed, shear box, oedometer."""
 
 
 def radius_range(mat):
@@ -51,7 +58,7 @@ def add_discs(O, mat, grain_id, centers_radii):
     return ids
 
 
-def cloud(mat, xmin, xmax, ymin, n, seed, fraction=0.35):
+def cloud(mat, xmin, xmax, ymin, n, seed, fraction=RAIN_FRACTION):
     """Return n loose (center, radius) pairs in a strip above ymin, seeded."""
     from yade import pack
     _, r, _ = radius_range(mat)
