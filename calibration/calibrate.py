@@ -15,7 +15,7 @@ the dilatancy angle 2 deg. Each trial (a friction, and a rolling coefficient) is
     400 mm split box, whose walls add 3-7 deg to these discs and whose angle falls with its size.
 The trials are chosen by scipy: no rolling, particle friction by root_scalar (brentq on
 [0.1, 1.0]) until |phi - 26| < 0.5 deg; rolling, friction and rolling coefficient by
-least_squares on ((phi - 26) / 0.5 deg, (psi - 2) / 1 deg), bounded; at most 8 and 11 trials.
+least_squares on ((phi - 26) / 0.5 deg, (psi - 2) / 2 deg), bounded; at most 8 and 11 trials.
 The trial closest to the targets is written with its own measured values as
 [calibration.achieved]: nothing is rescaled after the shear tests.
 Every simulation is a run of calibration/oedometer.py or direct_shear.py (two concurrent
@@ -56,8 +56,11 @@ FRICTION_BOUNDS = (0.1, 1.0)
 ETA_BOUNDS = (0.005, 0.5)
 MAX_TRIALS = {"no-rolling": 8, "rolling": 11}
 """Trials per family (each: 1-4 x 3 oedometer runs and 6 shear tests, 3-5 minutes on 2 cores)."""
-TOL = {"M_rel": 0.03, "rho_rel": 0.01, "phi_deg": 0.5, "psi_deg": 1.0}
-"""M within 3 %: the modulus of one 206-grain cell changes by several % with the deposit's fabric."""
+TOL = {"M_rel": 0.03, "rho_rel": 0.01, "phi_deg": 0.5, "psi_deg": 2.0}
+"""M within 3 %: the modulus of one 206-grain cell changes by several % with the deposit's fabric.
+psi within 2 deg (the issue's band), not 1: the 2-seed dilatancy scatters by about +-1.5 deg
+between neighbouring trials (sixth session, friction 0.27: eta_roll 0.20 / 0.217 / 0.26 / 0.28
+gave 3.7 / 3.0 / 1.4 / 4.3 deg), so least squares on a 1 deg scale chased noise for 7 trials."""
 
 
 SHEAR_TESTS = {
