@@ -54,9 +54,12 @@ def walls_force_x(O, ids):
     return sum(O.forces.f(i)[0] for i in ids)
 
 
-DEPOSIT = {"kn_N_m": 1.0e5, "density_kg_m3": 1000.0}
+DEPOSIT = {"kn_N_m": 1.0e5, "density_kg_m3": 1000.0, "damping_min": 0.1}
 """Stiffness and particle density at which every sample is rained and settled, whatever the
-trial's; then the trial's kn and density are switched in. A deposit's fabric changes
+trial's; then the trial's kn and density are switched in. Cundall damping is at least
+damping_min until the switch (the material's 0.1 leaves it unchanged): an undamped deposit
+of the 150 mm test box, rained from the sixth session's denser cloud, kept its unbalanced force
+ratio at 0.018-0.03 for 10 s (seeds 1-3) and never settled. A deposit's fabric changes
 chaotically with any parameter (measured: kn 8.0e4 / 8.5e4 N/m gave M 2.78 / 3.49 MPa in one
 cell; kn 7.37e4 / 7.11e4 N/m with densities 0.02 % apart gave 3-seed means of 3.18 / 2.65 MPa,
 and peak angles 25.7 / 24.0 deg). With the deposit fixed for a given
@@ -76,6 +79,7 @@ def new_scene(O, mat):
     deposit = deposit_material(mat)
     grain, steel = materials.add_to_scene(O, deposit)
     O.engines = engines.standard(mat, grain, steel)
+    O.engines[-1].damping = max(mat["contact"]["damping"], DEPOSIT["damping_min"])
     O.dt = packing.stable_dt(deposit)
     return grain, steel
 
@@ -87,7 +91,9 @@ def settle_deposit(O, mat, grains, log):
 
 
 def switch_to_material(O, mat, grains):
-    """Switch grains made with deposit_material(mat) to the material's kn and density; reset the time step."""
+    """Switch grains made with deposit_material(mat) to the material's kn, density and damping;
+    reset the time step."""
+    O.engines[-1].damping = mat["contact"]["damping"]
     materials.scale_stiffness(O, mat["contact"]["kn_N_m"] / DEPOSIT["kn_N_m"])
     f = mat["particles"]["density_kg_m3"] / DEPOSIT["density_kg_m3"]
     for i in grains:
