@@ -68,9 +68,10 @@ proportional to the particle density and M nearly proportional to kn."""
 
 
 def deposit_material(mat):
-    """Return the material with the deposit's stiffness and particle density."""
-    return dict(mat, contact=dict(mat["contact"], kn_N_m=DEPOSIT["kn_N_m"]),
-                particles=dict(mat["particles"], density_kg_m3=DEPOSIT["density_kg_m3"]))
+    """Return the material with the deposit's stiffness, particle density and damping."""
+    contact = dict(mat["contact"], kn_N_m=DEPOSIT["kn_N_m"],
+                   damping=max(mat["contact"]["damping"], DEPOSIT["damping_min"]))
+    return dict(mat, contact=contact, particles=dict(mat["particles"], density_kg_m3=DEPOSIT["density_kg_m3"]))
 
 
 def new_scene(O, mat):
@@ -78,8 +79,7 @@ def new_scene(O, mat):
     O.reset()
     deposit = deposit_material(mat)
     grain, steel = materials.add_to_scene(O, deposit)
-    O.engines = engines.standard(mat, grain, steel)
-    O.engines[-1].damping = max(mat["contact"]["damping"], DEPOSIT["damping_min"])
+    O.engines = engines.standard(deposit, grain, steel)
     O.dt = packing.stable_dt(deposit)
     return grain, steel
 
@@ -223,7 +223,7 @@ class PeriodicCell:
     Why rolling resistance is off while the cloud is compressed: a rained bed packs denser than
     an isotropic compression with it (rolling material: packing fraction 0.803 in the bucket's
     bed against 0.777 in the cell), and a looser sample is weaker; without it the cell reaches
-    the bed's packing, as the no-rolling material does (0.80 in both).
+    the bed's packing, as the no-rolling material did (0.80 in both, fifth session).
     """
 
     Z_DIAMETERS = 4.0
