@@ -13,6 +13,9 @@ on the shear plane is the platen's. The lower half moves at 20 mm/s (inertial nu
 1e-3 at 2 kPa) to 40 mm (10 % of the length). Shear and normal stress are forces over the
 nominal area L x t; their ratio, which sets the friction angle, does not depend on the area.
 Writes shear.csv and meta.json (peak, residual, dilatancy angle).
+The calibrated materials' angles come from the periodic cell (simple_shear.py, no walls;
+calibrate.py --shear-test cell, the default): this box reads them higher, as its walls carry
+part of the shear force (README "Calibration"); --shear-test box calibrates in this box.
 """
 import math
 import os
