@@ -74,3 +74,25 @@ def test_slots_bound_concurrency_and_serve_the_lower_priority_number_first():
     for t in threads:
         t.join(5)
     assert order == [0, 1] and peak[0] == 1
+
+
+def test_dilatancy_noise_reads_a_known_dilation_rate(tmp_path):
+    """Synthetic cell records: stress ratio peaking at strain 0.2, vertical strain rising at
+    tan(3 deg) until 0.3 and flat after: every estimator reads 3 deg with zero spread."""
+    import numpy as np
+    from postproc import dilatancy_noise
+    u = np.arange(1, 251) * 0.002
+    tau = 1000 * (0.5 - (u - 0.2) ** 2)
+    v = np.tan(np.radians(3.0)) * np.minimum(u, 0.3)
+    trial = tmp_path / "abc"
+    for stress in (1000, 2000):
+        for seed in (1, 2):
+            d = trial / f"cell_{stress}Pa_seed{seed}"
+            d.mkdir(parents=True)
+            np.savetxt(d / "shear.csv", np.column_stack([u, tau, np.full_like(u, 2000.0), v]), delimiter=",",
+                       header="shear_strain,shear_stress_Pa,normal_stress_Pa,vertical_strain", comments="")
+            (d / "meta.json").write_text('{"complete": true}')
+    est, peaks = dilatancy_noise.trial_rows(trial)
+    assert peaks == pytest.approx([0.2] * 4, abs=0.003)
+    for mean, se in est.values():
+        assert mean == pytest.approx(3.0, abs=0.01) and se == pytest.approx(0.0, abs=1e-9)
