@@ -2,7 +2,7 @@
 then the comparison report (postproc/compare.py) and the scatter over seeds.
 
   /usr/bin/python3 studies/rolling_study.py [--preset default] [--out runs/rolling-study] [--seeds 1 2 3]
-                                            [--runs runs/fills]
+                                            [--speed MM_S] [--runs runs/fills]
 
 Each seed makes its own bed for each material. The fills run as concurrent single-thread
 processes; a fill whose record is complete is reused and an interrupted one is resumed from its
@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 from postproc.compare import summarise  # noqa: E402
 from postproc.stats import ratio_of_means  # noqa: E402
 from studies import batch  # noqa: E402
-from yade_scripts import records  # noqa: E402
+from yade_scripts import records, validate  # noqa: E402
 
 MATERIALS = {"no-rolling": ROOT / "calibration/materials/corn-no-rolling.toml",
              "rolling": ROOT / "calibration/materials/corn-rolling.toml"}
@@ -61,13 +61,15 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--preset", default="default")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1])
+    ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the preset's)")
     ap.add_argument("--out", default=str(ROOT / "runs" / "rolling-study"), help="folder of the comparison")
     ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with other studies)")
     args = ap.parse_args()
     out, runs = Path(args.out), Path(args.runs)
-    out.mkdir(parents=True, exist_ok=True)
-    jobs = batch.store({(name, s): dict(preset=args.preset, material=MATERIALS[name], seed=s)
+    jobs = batch.store({(name, s): dict(preset=args.preset, material=MATERIALS[name], seed=s,
+                                             speed_mm_s=args.speed)
                         for s in args.seeds for name in MATERIALS}, runs)
+    out.mkdir(parents=True, exist_ok=True)
     first = [jobs[name, args.seeds[0]] for name in MATERIALS]
     subprocess.run(["/usr/bin/python3", str(ROOT / "postproc/compare.py"), *map(str, first), "--out",
                     str(out / "comparison")], check=True)
@@ -75,4 +77,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    validate.cli_main(main)
