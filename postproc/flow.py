@@ -44,6 +44,13 @@ def pdr_zones(pdr, moving=0.5, still=0.1):
                 shear_zone_area_m2=float(area[(pdr.pdr >= still) & (pdr.pdr < moving)].sum()))
 
 
+def disturbed_gaps(pdr, length_mm, still=0.1):
+    """Return the gaps (mm) between the disturbed zone (grains with PDR >= still) and the bed's
+    floor (y = 0) and far end wall (x = length_mm): how near the flow comes to the boundaries."""
+    moved = pdr[pdr.pdr >= still]
+    return dict(floor_gap_mm=float(moved.y_mm.min()), wall_gap_mm=float(length_mm - moved.x_mm.max()))
+
+
 def shear_band_angle(pdr, tip_x_mm, tip_y_mm, still=0.1):
     """Return the angle (deg from horizontal) of the front of the disturbed zone ahead of the tooth.
 

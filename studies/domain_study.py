@@ -11,7 +11,8 @@ its standard error from the seeds' scatter, and "resolved" says whether the chan
 standard errors lies inside the criterion (the message also says when it lies outside). Each row also gives the bed's packing fraction
 25-125 mm below its surface along the drag path (the layer the tooth cuts) and the tooth's depth
 below that surface at 700 mm of drag, both from the records of the bed before the drag, to tell
-bed preparation from boundaries. Writes <out>/domain-size.csv
+bed preparation from boundaries, and how near the disturbed zone at the end (PDR >= 0.1) comes
+to the floor and to the far end wall. Writes <out>/domain-size.csv
 and <out>/domain-size.json (records only are read; the fills live in --runs and resume, see
 studies/batch.py; the larger beds run first, so the two cores finish together).
 """
@@ -26,7 +27,7 @@ import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from postproc.flow import mean_surface, packing_fraction  # noqa: E402
+from postproc.flow import disturbed_gaps, mean_surface, packing_fraction  # noqa: E402
 from postproc.records import load_fill, windowed_mean  # noqa: E402
 from postproc.stats import ratio_of_means  # noqa: E402
 from studies import batch  # noqa: E402
@@ -46,6 +47,8 @@ def row(preset, folder):
     snap = pd.read_csv(Path(folder) / "snap_0mm.csv")
     x1 = x0 + p["run"]["distance_m"] * 1e3
     tip = force.iloc[(force.disp_mm - 700).abs().argmin()]
+    end = round(p["run"]["distance_m"] * 1e3)
+    gaps = disturbed_gaps(pd.read_csv(Path(folder) / f"pdr_{end}mm.csv"), bed["length_m"] * 1e3)
     return dict(preset=preset, run=Path(folder).name, length_m=bed["length_m"], depth_m=bed["depth_m"], seed=meta["seed"],
                 particles=meta["particles"], steps=meta["steps"], wall_s=round(meta["wall_s"], 1),
                 mean_draft_N_600_800=round(windowed_mean(force, "draft_N", *WINDOW_MM), 2),
@@ -53,7 +56,8 @@ def row(preset, folder):
                 fill_kg_800=round(float(force.fill_mass_kg.iloc[-1]), 3),
                 bed_bulk_density_kg_m3=round(bed["bulk_density_kg_m3"], 1), surface_mm=round(bed["surface_m"] * 1e3, 1),
                 packing_fraction_25_125mm=round(packing_fraction(snap, x0, x1, 25, 125), 4),
-                cut_depth_mm_700=round(mean_surface(snap, x0, x1) - float(tip.bucket_y_mm), 1))
+                cut_depth_mm_700=round(mean_surface(snap, x0, x1) - float(tip.bucket_y_mm), 1),
+                disturbed_floor_gap_mm_800=round(gaps["floor_gap_mm"]), disturbed_wall_gap_mm_800=round(gaps["wall_gap_mm"]))
 
 
 def main(argv=None):

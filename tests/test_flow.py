@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from postproc.flow import heave, packing_fraction, shear_band_angle
+from postproc.flow import disturbed_gaps, heave, packing_fraction, shear_band_angle
 
 
 def lattice(r_mm, length_mm, height_mm):
@@ -24,6 +24,13 @@ def test_heave_is_the_height_of_a_mound_over_the_tooth():
     snap = pd.concat([bed, mound])  # a 30 mm (3-grain) mound over x = 400..600 mm on a 200 mm bed
     assert heave(snap, 500.0, 200.0) == 30.0
     assert heave(snap, 800.0, 200.0) == 0.0
+
+
+def test_disturbed_gaps_are_the_distances_of_the_moving_grains_to_floor_and_end_wall():
+    snap = lattice(5.0, 1000.0, 300.0)
+    box = (snap.x_mm > 300) & (snap.x_mm < 700) & (snap.y_mm > 120)  # grain centres 305-695, 125-295 mm
+    pdr = snap.assign(pdr=np.where(box, 0.5, 0.05))  # the rest moved, but less than the 0.1 threshold
+    assert disturbed_gaps(pdr, 1000.0) == dict(floor_gap_mm=125.0, wall_gap_mm=305.0)
 
 
 def test_shear_band_angle_finds_the_front_of_a_wedge():
