@@ -71,9 +71,9 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     # draft and fill curves
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
-    for (meta, force, s), r in zip(data, args.runs):
-        fill_plots.plot_force(r, ax=a1, label=s["material"])
-        a2.plot(force.disp_mm, force.fill_mass_kg, label=s["material"])
+    for k, ((meta, force, s), r) in enumerate(zip(data, args.runs)):
+        fill_plots.plot_force(r, ax=a1, label=s["material"], color=f"C{k}")  # one colour per fill in both panels
+        a2.plot(force.disp_mm, force.fill_mass_kg, color=f"C{k}", label=s["material"])
     a2.set_ylabel("fill mass at 200 mm width (kg)")
     a2.set_xlabel("bucket displacement (mm)")
     a2.grid(alpha=0.3)

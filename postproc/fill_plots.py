@@ -33,15 +33,16 @@ def _discs(ax, df, values, cmap, vmin, vmax, label):
     plt.colorbar(pc, ax=ax, label=label, shrink=0.7)
 
 
-def plot_force(folder, ax=None, label=None):
-    """Plot draft force (rig scale) against displacement; return the figure."""
+def plot_force(folder, ax=None, label=None, color="C0"):
+    """Plot draft force (rig scale) against displacement, the samples and their moving mean in one
+    colour; return the figure."""
     meta, force = load_fill(folder)
     fig = None
     if ax is None:
         fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(force.disp_mm, force.draft_N, lw=0.5, alpha=0.4, label=None if label else "sampled")
+    ax.plot(force.disp_mm, force.draft_N, lw=0.5, alpha=0.4, color=color, label=None if label else "sampled")
     smooth = force.draft_N.rolling(25, center=True, min_periods=1).mean()
-    ax.plot(force.disp_mm, smooth, lw=1.5, label=label or "moving mean (25 samples)")
+    ax.plot(force.disp_mm, smooth, lw=1.5, color=color, label=label or "moving mean (25 samples)")
     ax.set_xlabel("bucket displacement (mm)")
     ax.set_ylabel("draft force at 200 mm width (N)")
     ax.grid(alpha=0.3)
