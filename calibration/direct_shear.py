@@ -14,8 +14,9 @@ on the shear plane is the platen's. The lower half moves at 20 mm/s (inertial nu
 nominal area L x t; their ratio, which sets the friction angle, does not depend on the area.
 Writes shear.csv and meta.json (peak, residual, dilatancy angle).
 The calibrated materials' angles come from the periodic cell (simple_shear.py, no walls;
-calibrate.py --shear-test cell, the default): this box reads them higher, as its walls carry
-part of the shear force (README "Calibration"); --shear-test box calibrates in this box.
+calibrate.py --shear-test cell, the default); this box reads them higher (the calibrated rolling
+material at 2 kPa: 34.3 against 25.8 deg), from its forced shear plane and rained fabric and, in
+smaller boxes, its walls (README "Calibration"); --shear-test box calibrates in this box.
 """
 import math
 import os
