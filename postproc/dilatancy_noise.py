@@ -13,12 +13,12 @@ single curves' peak strains. Reads records only (no YADE).
 import argparse
 import math
 import sys
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from yade_scripts import materials, records  # noqa: E402
 from yade_scripts.apparatus import CELL_WINDOWS, read_cell_curve, shear_features  # noqa: E402
 
 HALF_WINDOWS = (CELL_WINDOWS[1], 0.05, 0.075)
@@ -37,10 +37,12 @@ def trial_rows(trial):
     """Return {estimator: (mean of the seed-mean curves' angles, standard error over single curves)}
     and the single curves' peak strains, for one trial folder (None if its records are incomplete)."""
     groups = {}
-    for f in sorted(trial.glob("cell_*Pa_seed*/meta.json")):
-        if '"complete": true' not in f.read_text():
+    for run in sorted(trial.glob("cell_*Pa_seed*")):
+        try:
+            records.read_meta(run)
+        except records.IncompleteRecord:
             return None
-        groups.setdefault(f.parent.name.split("_seed")[0], []).append(read_cell_curve(f.parent))
+        groups.setdefault(run.name.split("_seed")[0], []).append(read_cell_curve(run))
     if not groups:
         return None
     max_strain = max(c[-1, 0] for cs in groups.values() for c in cs)
@@ -48,13 +50,14 @@ def trial_rows(trial):
     out = {}
     for hw in HALF_WINDOWS:
         mean = [shear_features(cs, max_strain, CELL_WINDOWS[0], hw)["dilatancy_deg"] for cs in groups.values()]
-        one = [shear_features([c], max_strain, CELL_WINDOWS[0], hw)["dilatancy_deg"] for c in singles]
-        out[f"peak_pm{hw:g}"] = (float(np.mean(mean)), float(np.std(one, ddof=1) / math.sqrt(len(one))))
+        one = [shear_features([c], max_strain, CELL_WINDOWS[0], hw) for c in singles]
+        out[f"peak_pm{hw:g}"] = (float(np.mean(mean)),
+                                 float(np.std([f["dilatancy_deg"] for f in one], ddof=1) / math.sqrt(len(one))))
+    peaks = [f["peak_disp_mm"] for f in one]  # a strain here; the peak does not depend on the window
     n = min(len(c) for c in singles)
     mean = [max_rate_deg(np.mean([c[:n] for c in cs], axis=0)) for cs in groups.values()]
     one = [max_rate_deg(c) for c in singles]
     out["max_rate"] = (float(np.mean(mean)), float(np.std(one, ddof=1) / math.sqrt(len(one))))
-    peaks = [shear_features([c], max_strain, *CELL_WINDOWS)["peak_disp_mm"] for c in singles]  # a strain here
     return out, peaks
 
 
@@ -71,8 +74,8 @@ def main(argv=None):
         if got is None:
             continue
         est, peaks = got
-        mat = tomllib.loads((trial / "material.toml").read_text())
-        eta = mat["rolling"]["eta_roll"] if mat.get("rolling", {}).get("enabled") else None
+        mat = materials.load(trial / "material.toml")
+        eta = mat["rolling"]["eta_roll"] if mat["rolling"]["enabled"] else None
         lines.append([trial.name, f"{mat['contact']['friction']:.4g}", "-" if eta is None else f"{eta:.4g}"]
                      + [f"{est[k][0]:.2f}" for k in est] + [f"{est[k][1]:.2f}" for k in est]
                      + [f"{min(peaks):.2f}", f"{max(peaks):.2f}"])

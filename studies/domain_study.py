@@ -47,8 +47,7 @@ def row(preset, folder):
     snap = pd.read_csv(Path(folder) / "snap_0mm.csv")
     x1 = x0 + p["run"]["distance_m"] * 1e3
     tip = force.iloc[(force.disp_mm - 700).abs().argmin()]
-    end = round(p["run"]["distance_m"] * 1e3)
-    gaps = disturbed_gaps(pd.read_csv(Path(folder) / f"pdr_{end}mm.csv"), bed["length_m"] * 1e3)
+    gaps = disturbed_gaps(pd.read_csv(Path(folder) / f"pdr_{meta['snapshots'][-1]}mm.csv"), bed["length_m"] * 1e3)
     return dict(preset=preset, run=Path(folder).name, length_m=bed["length_m"], depth_m=bed["depth_m"], seed=meta["seed"],
                 particles=meta["particles"], steps=meta["steps"], wall_s=round(meta["wall_s"], 1),
                 mean_draft_N_600_800=round(windowed_mean(force, "draft_N", *WINDOW_MM), 2),
