@@ -44,7 +44,7 @@ def main():
         t0 = time.time()
         meta = run.run()
         wall = time.time() - t0
-    drag_steps = run.k * run.steps_per_sample
+    drag_steps = run.drag_steps
     fill_rate = meta["particles"] * drag_steps / wall
     print(f"fill      : {meta['particles']} particles, {drag_steps} steps over {args.distance:.0f} mm "
           f"(+ PDR step), {wall:.2f} s incl. set-up, {fill_rate:.3g} particle-steps/s")

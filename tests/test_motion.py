@@ -28,3 +28,37 @@ def test_path_file_is_interpolated(tmp_path):
     x, y, rot = path.pose(0.05)
     assert (x, y) == pytest.approx((1.05, 0.495))
     assert rot == pytest.approx(math.radians(1.0))
+
+
+def test_speed_step_keeps_the_path_up_to_the_step_and_slows_after(tmp_path, monkeypatch, yade_O):
+    """A drag that slows from 200 to 50 mm/s at 100 mm (the rig-speed-step preset's mechanism) is
+    bitwise the constant-speed run up to the step, then takes 4 x the steps per mm and moves the
+    tooth just as far: its time step is unchanged and the speed is set per sample."""
+    from yade_scripts import fill, packing
+    monkeypatch.setattr(packing, "CACHE_DIR", tmp_path / "cache")
+    step = {"motion": {"slow_from_m": 0.1, "slow_speed_m_s": 0.05}}
+    runs = {}
+    for name, over in (("constant", None), ("step", step)):
+        run = fill.FillRun(fill.load_config("quick", None, over), tmp_path / name, log=lambda *a: None)
+        (tmp_path / name).mkdir()
+        runs[name] = (run, run.run())
+        yade_O.reset()
+    a, b = (pd.read_csv(tmp_path / n / "force.csv").drop(columns="wall_s") for n in ("constant", "step"))
+    before = a.disp_mm <= 100
+    pd.testing.assert_frame_equal(a[before], b[before], check_exact=True)
+    assert not a[~before].draft_N.equals(b[~before].draft_N)
+    (ra, ma), (rb, mb) = runs["constant"], runs["step"]
+    fast = ra.drag_steps / ra.k
+    assert rb.drag_steps == 50 * fast + (rb.k - 50) * 4 * fast  # 50 samples of 2 mm before the step
+    assert mb["steps"] - ma["steps"] == rb.drag_steps - ra.drag_steps  # meta's steps count the bed's too
+    assert b.disp_mm.iloc[-1] == a.disp_mm.iloc[-1]
+    assert (b.bucket_y_mm.values == pytest.approx(a.bucket_y_mm.values, abs=1e-9))
+
+
+@pytest.mark.parametrize("step,field", [({"slow_from_m": 0.1}, "motion.slow_from_m and motion.slow_speed_m_s"),
+                                        ({"slow_from_m": 0.2, "slow_speed_m_s": 0.05}, "motion.slow_from_m"),
+                                        ({"slow_from_m": 0.1, "slow_speed_m_s": 0.0}, "motion.slow_speed_m_s")])
+def test_bad_speed_step_is_refused(step, field):
+    from yade_scripts import fill, validate
+    with pytest.raises(validate.InputError, match=field):
+        fill.load_config("quick", None, {"motion": step})

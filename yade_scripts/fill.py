@@ -5,7 +5,8 @@ Assumptions of the scene (sources in the preset, material file and modules):
   - bed rained under gravity into a steel box and settled (packing.SETTLE); cached on disk;
   - rigid bucket of facets (bucket.py) with the tooth engaged at the start, `engage_m` below the
     bed's mean surface (packing: column tops over the whole struck-off bed);
-  - constant horizontal drag speed, vertical motion prescribed (default) or free (motion.py);
+  - constant horizontal drag speed (optionally one step down to `slow_speed_m_s` from `slow_from_m` on:
+    the rig's speed at depth after a faster approach), vertical motion prescribed (default) or free (motion.py);
   - fixed time step packing.stable_dt with the preset's safety factor; Cundall damping from the material file;
   - records sampled by displacement; PDR over `pdr_step_m` after every snapshot mark.
 """
@@ -30,7 +31,7 @@ SECTIONS = {
     "bed": {"length_m", "depth_m", "overfill_m", "seed"},
     "bucket": set(bucket_mod.DEFAULTS),
     "motion": {"mode", "speed_m_s", "start_x_m", "engage_m", "dig_angle_deg", "max_depth_m",
-               "effective_weight_N", "bucket_mass_kg", "path_file"},
+               "effective_weight_N", "bucket_mass_kg", "path_file", "slow_from_m", "slow_speed_m_s"},
     "run": {"distance_m", "sample_m", "snapshot_every_m", "pdr_step_m", "checkpoint_every_m", "dt_safety"},
 }
 
@@ -99,6 +100,11 @@ def check_config(cfg):
     room = bed["length_m"] - mo["start_x_m"] - 10 * d
     v.number("--distance", run["distance_m"] * 1e3, lo=0, lo_open=True, hi=room * 1e3)
     v.number("run.sample_m", run["sample_m"], lo=1e-4, hi=0.05)
+    if ("slow_from_m" in mo) != ("slow_speed_m_s" in mo):
+        raise v.InputError("motion.slow_from_m and motion.slow_speed_m_s: give both or neither")
+    if "slow_from_m" in mo:
+        v.number("motion.slow_from_m", mo["slow_from_m"], lo=run["sample_m"], hi=run["distance_m"], hi_open=True)
+        v.number("motion.slow_speed_m_s", mo["slow_speed_m_s"] * 1e3, lo=0, lo_open=True, hi=2000)
     v.number("--dt-safety", run["dt_safety"], lo=0.05, hi=3.0)
     v.number("run.snapshot_every_m", run["snapshot_every_m"], lo=run["sample_m"])
     v.number("run.pdr_step_m", run["pdr_step_m"], lo=run["sample_m"], hi=0.05)
@@ -106,6 +112,13 @@ def check_config(cfg):
     if mo.get("path_file"):
         motion.read_path(mo["path_file"])
     return cfg
+
+
+def speed_at(motion_cfg, d):
+    """Return the drag speed (m/s) over the sample that starts at horizontal displacement d (m)."""
+    if d >= motion_cfg.get("slow_from_m", math.inf) - 1e-9:
+        return motion_cfg["slow_speed_m_s"]
+    return motion_cfg["speed_m_s"]
 
 
 class FillRun:
@@ -210,11 +223,12 @@ class FillRun:
             self.motion.vy = getattr(self, "resumed_vy", 0.0)
         ds = run["sample_m"]
         n_total = int(round((run["distance_m"] + run["pdr_step_m"]) / ds))
-        steps = self.steps_per_sample = max(1, int(round(ds / (mo["speed_m_s"] * O.dt))))
+        steps = [max(1, int(round(ds / (speed_at(mo, k * ds) * O.dt)))) for k in range(n_total)]
+        self.drag_steps = sum(steps)
         every_snap, every_ckpt = int(round(run["snapshot_every_m"] / ds)), int(round(run["checkpoint_every_m"] / ds))
         pdr_n = int(round(run["pdr_step_m"] / ds))
         ke_limit = 1e3 * len(self.grain_ids) * packing.disc_mass(self.mat, packing.radius_range(self.mat)[1]) * \
-            (mo["speed_m_s"] ** 2 + 9.81 * self.mat["particles"]["d_mean_m"])
+            (max(speed_at(mo, 0), speed_at(mo, n_total * ds)) ** 2 + 9.81 * self.mat["particles"]["d_mean_m"])
         bk = self._bucket()
         if isinstance(self.motion, motion.FreeVertical) and not resume:
             self.motion.attach(O, bk)
@@ -225,8 +239,8 @@ class FillRun:
             self._marks(O, bk, 0, every_snap, pdr_n)
         while self.k < n_total:
             wall = self.wall_before + time.time() - t_wall
-            self.motion.step(bk, O, (self.k + 1) * ds, steps * O.dt)
-            engines.advance(O, steps)
+            self.motion.step(bk, O, (self.k + 1) * ds, steps[self.k] * O.dt)
+            engines.advance(O, steps[self.k])
             self.motion.arrive(bk, (self.k + 1) * ds)
             self.k += 1
             self.pose = (bk.tip[0], bk.tip[1], bk.rot)
@@ -239,7 +253,7 @@ class FillRun:
             if time.time() - last_print > 10 or self.k == n_total:
                 last_print = time.time()
                 frac = self.k / n_total
-                eta = (time.time() - t_loop) * (n_total - self.k) / max(self.k - k0, 1)
+                eta = (time.time() - t_loop) * sum(steps[self.k:]) / max(sum(steps[k0:self.k]), 1)
                 self.log(f"fill: {100 * frac:5.1f} % ({self.k * ds * 1e3:.0f}/{n_total * ds * 1e3:.0f} mm) "
                          f"draft {self.rows[-1][2]:7.1f} N  fill {self.rows[-1][8]:.2f} kg  ETA {eta:.0f} s")
             # by displacement only: a checkpoint reloads the scene (see checkpoint), so a wall-clock
