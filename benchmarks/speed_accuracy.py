@@ -3,10 +3,14 @@ drag speeds and seeds, then charts the windowed mean draft against wall time.
 
   /usr/bin/python3 benchmarks/speed_accuracy.py [--speeds 10 50 200] [--seeds 1 2 3] [--out DIR]
   /usr/bin/python3 benchmarks/speed_accuracy.py --preset default --distance 100 --window 40 100 --seeds 1
+  /usr/bin/python3 benchmarks/speed_accuracy.py --preset default --distance 800 --window 600 800 --speeds 50 200
+                                                --seeds 1 --step-preset rig-speed-step
 
 The rig drags at 10 mm/s; the slowest speed is the reference. Runs go two at a time, resume
 and live in the studies' fill store (studies/batch.py: the default preset's 200 mm/s, 800 mm
-fill is the studies' default fill). Writes speed_accuracy-<preset>-d<distance>.csv and .png to --out.
+fill is the studies' default fill). --step-preset adds a speed-step preset's fills (motion.slow_from_m:
+a faster approach, then slow_speed_m_s before the window) as the point of their final speed, at
+their own wall time, marked as such. Writes speed_accuracy-<preset>-d<distance>.csv and .png to --out.
 """
 import argparse
 import sys
@@ -22,6 +26,7 @@ import pandas as pd  # noqa: E402
 
 from postproc.records import load_fill, windowed_mean  # noqa: E402
 from studies import batch  # noqa: E402
+from yade_scripts.fill import load_config  # noqa: E402
 
 
 def main():
@@ -31,30 +36,45 @@ def main():
     ap.add_argument("--preset", default="quick")
     ap.add_argument("--distance", type=float, default=150, help="drag distance in mm (default 150)")
     ap.add_argument("--window", type=float, nargs=2, default=[90, 150], help="draft window in mm (default 90 150)")
+    ap.add_argument("--step-preset", help="a speed-step preset whose fills enter at their final speed "
+                                          "(e.g. rig-speed-step)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"), help="folder of the table and chart")
     ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with the studies)")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = batch.store({(v, s): dict(preset=args.preset, seed=s, distance_mm=args.distance, speed_mm_s=v)
-                        for s in args.seeds for v in args.speeds}, args.runs)
+    jobs = {(v, s, "constant"): dict(preset=args.preset, seed=s, distance_mm=args.distance, speed_mm_s=v)
+            for s in args.seeds for v in args.speeds}
+    if args.step_preset:
+        slow = load_config(args.step_preset)["motion"]
+        if "slow_from_m" not in slow:
+            raise SystemExit(f"error: --step-preset: {args.step_preset!r} has no motion.slow_from_m")
+        label = f"from {slow['slow_from_m'] * 1e3:g} mm after {slow['speed_m_s'] * 1e3:g} mm/s"
+        jobs.update({(slow["slow_speed_m_s"] * 1e3, s, label): dict(preset=args.step_preset, seed=s,
+                                                                      distance_mm=args.distance) for s in args.seeds})
+    folders = batch.store(jobs, args.runs)
     rows = []
-    for (v, s), run in jobs.items():
+    for (v, s, drag), run in folders.items():
         meta, force = load_fill(run)
-        rows.append(dict(speed_mm_s=v, seed=s, wall_s=meta["wall_s"], particles=meta["particles"],
+        rows.append(dict(speed_mm_s=v, drag=drag, seed=s, wall_s=meta["wall_s"], particles=meta["particles"],
                          draft_N=windowed_mean(force, "draft_N", *args.window),
                          fill_mass_kg=float(force.fill_mass_kg.iloc[-1])))
         print(rows[-1], flush=True)
-    df = pd.DataFrame(rows).sort_values(["speed_mm_s", "seed"])
+    df = pd.DataFrame(rows).sort_values(["speed_mm_s", "drag", "seed"])
     df.to_csv(out / f"speed_accuracy-{args.preset}-d{args.distance:g}.csv", index=False)
-    g = df.groupby("speed_mm_s").agg(draft=("draft_N", "mean"), sd=("draft_N", "std"), wall=("wall_s", "mean"))
+    g = df.groupby(["speed_mm_s", "drag"]).agg(draft=("draft_N", "mean"), sd=("draft_N", "std"),
+                                               wall=("wall_s", "mean"))
     ref = g.draft.iloc[0]
     g["error_vs_slowest_pct"] = 100 * (g.draft / ref - 1)
     print(g.round(2).to_string())
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.errorbar(g.wall, g.draft, yerr=g.sd.fillna(0), fmt="o-", capsize=3)  # one seed: no bar
-    for v, r in g.iterrows():
+    for drag, part in g.groupby(level="drag"):
+        const = drag == "constant"
+        ax.errorbar(part.wall, part.draft, yerr=part.sd.fillna(0), fmt="o-" if const else "s", capsize=3,
+                    label="constant speed" if const else f"speed step ({drag})")  # one seed: no bar
+    for (v, drag), r in g.iterrows():
         ax.annotate(f"{v:g} mm/s", (r.wall, r.draft), textcoords="offset points", xytext=(5, 5), fontsize=8)
+    ax.legend(fontsize=8)
     ax.set_xscale("log")
     ax.set_xlabel("wall time per run (s)")
     ax.set_ylabel(f"mean draft {args.window[0]:g}-{args.window[1]:g} mm (N, 200 mm width)")
