@@ -24,9 +24,13 @@ PDR_MARKS_MM = (100, 500, 800)
 
 
 def label(meta):
-    m = meta["parameters"]["material"]
+    """Return a fill's name in figures and tables: its material and its drag speed."""
+    m, mo = meta["parameters"]["material"], meta["parameters"]["motion"]
     roll = f"rolling eta {m['rolling']['eta_roll']:.3g}" if m["rolling"]["enabled"] else "no rolling"
-    return f"{m['name']} ({roll}, mu {m['contact']['friction']:.3g})"
+    drag = f"{mo['speed_m_s'] * 1e3:g} mm/s"
+    if "slow_from_m" in mo:
+        drag += f", {mo['slow_speed_m_s'] * 1e3:g} from {mo['slow_from_m'] * 1e3:g} mm"
+    return f"{m['name']} ({roll}, mu {m['contact']['friction']:.3g}, {drag})"
 
 
 def summarise(folder):
