@@ -1,11 +1,13 @@
 """Domain-size check: the default fill and the same fill on a bed 25 % longer and 25 % deeper.
 
   /usr/bin/python3 studies/domain_study.py [--seeds 1 2 3] [--larger domain-large domain-long domain-deep]
-                                           [--out runs/domain-study] [--runs runs/fills]
+                                           [--speed MM_S] [--out runs/domain-study] [--runs runs/fills]
 
 Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3 % between the
 two beds (`domain-large`; `domain-long` and `domain-deep` change only the length or the depth,
-to tell which boundary matters, and are reported the same way). Both presets run with each seed (the seed makes the bed: the two beds of one seed are
+to tell which boundary matters, and are reported the same way). --speed drags every bed at that
+speed instead of the presets' (at 50 mm/s the seeds scatter much less than at the default 200 mm/s,
+README "Rolling resistance"). Both presets run with each seed (the seed makes the bed: the two beds of one seed are
 different packings, so the seeds are not paired); the change is that of the seed means, with
 its standard error from the seeds' scatter, and "resolved" says whether the change +- 2
 standard errors lies inside the criterion (the message also says when it lies outside). Each row also gives the bed's packing fraction
@@ -16,7 +18,6 @@ to the floor and to the far end wall. Writes <out>/domain-size.csv
 and <out>/domain-size.json (records only are read; the fills live in --runs and resume, see
 studies/batch.py; the larger beds run first, so the two cores finish together).
 """
-import argparse
 import json
 import math
 import sys
@@ -31,7 +32,7 @@ from postproc.flow import disturbed_gaps, mean_surface, packing_fraction  # noqa
 from postproc.records import load_fill, windowed_mean  # noqa: E402
 from postproc.stats import ratio_of_means  # noqa: E402
 from studies import batch  # noqa: E402
-from yade_scripts import records  # noqa: E402
+from yade_scripts import records, validate  # noqa: E402
 
 LARGER = ("domain-large", "domain-long", "domain-deep")
 MATERIAL = ROOT / "calibration/materials/corn-no-rolling.toml"  # the default preset's
@@ -60,18 +61,20 @@ def row(preset, folder):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--larger", nargs="+", default=["domain-large"], choices=LARGER,
                     help="the larger beds to compare with the default (default: domain-large)")
+    ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the presets')")
     ap.add_argument("--out", default=str(ROOT / "runs" / "domain-study"), help="folder of the summary")
     ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with other studies)")
     args = ap.parse_args(argv)
     out, runs = Path(args.out), Path(args.runs)
-    out.mkdir(parents=True, exist_ok=True)
     presets = ["default"] + args.larger
     cases = [(p, s) for p in reversed(presets) for s in args.seeds]
-    folders = batch.store({(p, s): dict(preset=p, material=MATERIAL, seed=s) for p, s in cases}, runs)
+    folders = batch.store({(p, s): dict(preset=p, material=MATERIAL, seed=s, speed_mm_s=args.speed)
+                           for p, s in cases}, runs)
+    out.mkdir(parents=True, exist_ok=True)
     rows = [row(p, folders[p, s]) for p, s in cases]
     cols = list(rows[0])
     records.write_csv(out / "domain-size.csv", cols, [[r[c] for c in cols] for r in rows])
@@ -93,11 +96,11 @@ def main(argv=None):
                  ", outside it by 2 standard errors" if abs(change) - 2 * change_se >= CRITERION else
                  ", not resolved by these seeds"))
     records.write_json(out / "domain-size.json", dict(
-        window_mm=WINDOW_MM, seeds=args.seeds, criterion=CRITERION, default_mean_draft_N=float(draft["default"].mean()),
+        window_mm=WINDOW_MM, seeds=args.seeds, speed_mm_s=args.speed, criterion=CRITERION, default_mean_draft_N=float(draft["default"].mean()),
         seed_sd_draft_N={p: float(v.std(ddof=1)) if len(v) > 1 else math.nan for p, v in draft.items()},
         larger=verdicts))
     return 0
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    validate.cli_main(main)

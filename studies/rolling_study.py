@@ -14,7 +14,6 @@ upheave above the tooth and PDR zone areas; <out>/seeds.json the seed means, the
 deviations and the draft ratio (rolling / no rolling) with its standard error (records only
 are read).
 """
-import argparse
 import math
 import subprocess
 import sys
@@ -58,7 +57,7 @@ def seed_table(runs, seeds, out):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--preset", default="default")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1])
     ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the preset's)")

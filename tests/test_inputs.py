@@ -105,6 +105,16 @@ def test_calibration_refuses_bad_input(tmp_path, script, args, text):
     check_refused(res, text, out)
 
 
+@pytest.mark.parametrize("study", ["rolling_study", "domain_study"])
+def test_study_refuses_bad_speed(tmp_path, study):
+    """A study checks every fill's parameters before it runs any, and makes no folder."""
+    out = tmp_path / "study"
+    res = run_script([ROOT / f"studies/{study}.py", "--speed", "0", "--out", out, "--runs", tmp_path / "fills"],
+                     tmp_path)
+    check_refused(res, "--speed", out)
+    assert not (tmp_path / "fills").exists()
+
+
 def test_existing_output_is_not_overwritten(tmp_path):
     out = tmp_path / "run"
     out.mkdir()
