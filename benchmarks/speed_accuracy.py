@@ -8,9 +8,11 @@ drag speeds and seeds, then charts the windowed mean draft against wall time.
 
 The rig drags at 10 mm/s; the slowest speed is the reference. Runs go two at a time, resume
 and live in the studies' fill store (studies/batch.py: the default preset's 200 mm/s, 800 mm
-fill is the studies' default fill). --step-preset adds a speed-step preset's fills (motion.slow_from_m:
-a faster approach, then slow_speed_m_s before the window) as the point of their final speed, at
-their own wall time, marked as such. Writes speed_accuracy-<preset>-d<distance>.csv and .png to --out.
+fill is the studies' default fill). --material runs another material (e.g. the rolling one) and
+names the files after it. --step-preset adds a speed-step preset's fills (motion.slow_from_m: a
+faster approach, then slow_speed_m_s before the window) as the point of their final speed, at
+their own wall time, marked as such. Writes speed_accuracy-<preset>[-<material>]-d<distance>.csv
+and .png to --out.
 """
 import argparse
 import sys
@@ -34,6 +36,7 @@ def main():
     ap.add_argument("--speeds", type=float, nargs="+", default=[10, 25, 50, 100, 200])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--preset", default="quick")
+    ap.add_argument("--material", help="material file (default: the preset's)")
     ap.add_argument("--distance", type=float, default=150, help="drag distance in mm (default 150)")
     ap.add_argument("--window", type=float, nargs=2, default=[90, 150], help="draft window in mm (default 90 150)")
     ap.add_argument("--step-preset", help="a speed-step preset whose fills enter at their final speed "
@@ -43,15 +46,16 @@ def main():
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = {(v, s, "constant"): dict(preset=args.preset, seed=s, distance_mm=args.distance, speed_mm_s=v)
+    common = dict(material=args.material, distance_mm=args.distance)
+    jobs = {(v, s, "constant"): dict(preset=args.preset, seed=s, speed_mm_s=v, **common)
             for s in args.seeds for v in args.speeds}
     if args.step_preset:
         slow = load_config(args.step_preset)["motion"]
         if "slow_from_m" not in slow:
             raise SystemExit(f"error: --step-preset: {args.step_preset!r} has no motion.slow_from_m")
         label = f"from {slow['slow_from_m'] * 1e3:g} mm after {slow['speed_m_s'] * 1e3:g} mm/s"
-        jobs.update({(slow["slow_speed_m_s"] * 1e3, s, label): dict(preset=args.step_preset, seed=s,
-                                                                      distance_mm=args.distance) for s in args.seeds})
+        jobs.update({(slow["slow_speed_m_s"] * 1e3, s, label): dict(preset=args.step_preset, seed=s, **common)
+                     for s in args.seeds})
     folders = batch.store(jobs, args.runs)
     rows = []
     for (v, s, drag), run in folders.items():
@@ -61,7 +65,9 @@ def main():
                          fill_mass_kg=float(force.fill_mass_kg.iloc[-1])))
         print(rows[-1], flush=True)
     df = pd.DataFrame(rows).sort_values(["speed_mm_s", "drag", "seed"])
-    df.to_csv(out / f"speed_accuracy-{args.preset}-d{args.distance:g}.csv", index=False)
+    name = f"speed_accuracy-{args.preset}" + (f"-{Path(args.material).stem}" if args.material else "") + \
+        f"-d{args.distance:g}"
+    df.to_csv(out / f"{name}.csv", index=False)
     g = df.groupby(["speed_mm_s", "drag"]).agg(draft=("draft_N", "mean"), sd=("draft_N", "std"),
                                                wall=("wall_s", "mean"))
     ref = g.draft.iloc[0]
@@ -80,7 +86,7 @@ def main():
     ax.set_ylabel(f"mean draft {args.window[0]:g}-{args.window[1]:g} mm (N, 200 mm width)")
     ax.set_title(f"{args.preset} preset: drag speed, {len(args.seeds)} seeds (mean +- sd)")
     ax.grid(alpha=0.3)
-    fig.savefig(out / f"speed_accuracy-{args.preset}-d{args.distance:g}.png", dpi=120, bbox_inches="tight")
+    fig.savefig(out / f"{name}.png", dpi=120, bbox_inches="tight")
 
 
 if __name__ == "__main__":
