@@ -228,7 +228,7 @@ class FillRun:
         every_snap, every_ckpt = int(round(run["snapshot_every_m"] / ds)), int(round(run["checkpoint_every_m"] / ds))
         pdr_n = int(round(run["pdr_step_m"] / ds))
         ke_limit = 1e3 * len(self.grain_ids) * packing.disc_mass(self.mat, packing.radius_range(self.mat)[1]) * \
-            (max(speed_at(mo, 0), speed_at(mo, n_total * ds)) ** 2 + 9.81 * self.mat["particles"]["d_mean_m"])
+            (max(mo["speed_m_s"], mo.get("slow_speed_m_s", 0.0)) ** 2 + 9.81 * self.mat["particles"]["d_mean_m"])
         bk = self._bucket()
         if isinstance(self.motion, motion.FreeVertical) and not resume:
             self.motion.attach(O, bk)
