@@ -14,7 +14,6 @@ faster approach, then slow_speed_m_s before the window) as the point of their fi
 their own wall time, marked as such. Writes speed_accuracy-<preset>[-<material>]-d<distance>.csv
 and .png to --out.
 """
-import argparse
 import sys
 from pathlib import Path
 
@@ -28,11 +27,12 @@ import pandas as pd  # noqa: E402
 
 from postproc.records import load_fill, windowed_mean  # noqa: E402
 from studies import batch  # noqa: E402
+from yade_scripts import validate  # noqa: E402
 from yade_scripts.fill import load_config  # noqa: E402
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speeds", type=float, nargs="+", default=[10, 25, 50, 100, 200])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--preset", default="quick")
@@ -52,7 +52,7 @@ def main():
     if args.step_preset:
         slow = load_config(args.step_preset)["motion"]
         if "slow_from_m" not in slow:
-            raise SystemExit(f"error: --step-preset: {args.step_preset!r} has no motion.slow_from_m")
+            raise validate.InputError(f"--step-preset: {args.step_preset!r} has no motion.slow_from_m")
         label = f"from {slow['slow_from_m'] * 1e3:g} mm after {slow['speed_m_s'] * 1e3:g} mm/s"
         jobs.update({(slow["slow_speed_m_s"] * 1e3, s, label): dict(preset=args.step_preset, seed=s, **common)
                      for s in args.seeds})
@@ -90,4 +90,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    validate.cli_main(main)
