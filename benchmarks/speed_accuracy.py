@@ -45,7 +45,6 @@ def main():
     ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with the studies)")
     args = ap.parse_args()
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     common = dict(material=args.material, distance_mm=args.distance)
     jobs = {(v, s, "constant"): dict(preset=args.preset, seed=s, speed_mm_s=v, **common)
             for s in args.seeds for v in args.speeds}
@@ -57,6 +56,7 @@ def main():
         jobs.update({(slow["slow_speed_m_s"] * 1e3, s, label): dict(preset=args.step_preset, seed=s, **common)
                      for s in args.seeds})
     folders = batch.store(jobs, args.runs)
+    out.mkdir(parents=True, exist_ok=True)
     rows = []
     for (v, s, drag), run in folders.items():
         meta, force = load_fill(run)
