@@ -25,7 +25,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from postproc.records import load_fill, windowed_mean  # noqa: E402
+from postproc.records import drag_label, load_fill, windowed_mean  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import validate  # noqa: E402
 from yade_scripts.fill import load_config  # noqa: E402
@@ -52,9 +52,8 @@ def main():
         slow = load_config(args.step_preset)["motion"]
         if "slow_from_m" not in slow:
             raise validate.InputError(f"--step-preset: {args.step_preset!r} has no motion.slow_from_m")
-        label = f"from {slow['slow_from_m'] * 1e3:g} mm after {slow['speed_m_s'] * 1e3:g} mm/s"
-        jobs.update({(slow["slow_speed_m_s"] * 1e3, s, label): dict(preset=args.step_preset, seed=s, **common)
-                     for s in args.seeds})
+        jobs.update({(slow["slow_speed_m_s"] * 1e3, s, drag_label(slow)):
+                     dict(preset=args.step_preset, seed=s, **common) for s in args.seeds})
     folders = batch.store(jobs, args.runs)
     out.mkdir(parents=True, exist_ok=True)
     rows = []

@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from postproc import fill_plots, flow  # noqa: E402
-from postproc.records import IncompleteRecord, load_fill, windowed_mean  # noqa: E402
+from postproc.records import IncompleteRecord, drag_label, load_fill, windowed_mean  # noqa: E402
 
 SURFACE_MARKS_MM = (200, 400, 600, 800)
 PDR_MARKS_MM = (100, 500, 800)
@@ -25,12 +25,9 @@ PDR_MARKS_MM = (100, 500, 800)
 
 def label(meta):
     """Return a fill's name in figures and tables: its material and its drag speed."""
-    m, mo = meta["parameters"]["material"], meta["parameters"]["motion"]
+    m = meta["parameters"]["material"]
     roll = f"rolling eta {m['rolling']['eta_roll']:.3g}" if m["rolling"]["enabled"] else "no rolling"
-    drag = f"{mo['speed_m_s'] * 1e3:g} mm/s"
-    if "slow_from_m" in mo:
-        drag += f", {mo['slow_speed_m_s'] * 1e3:g} from {mo['slow_from_m'] * 1e3:g} mm"
-    return f"{m['name']} ({roll}, mu {m['contact']['friction']:.3g}, {drag})"
+    return f"{m['name']} ({roll}, mu {m['contact']['friction']:.3g}, {drag_label(meta['parameters']['motion'])})"
 
 
 def summarise(folder):

@@ -5,7 +5,7 @@ import pandas as pd
 
 from yade_scripts.records import IncompleteRecord, read_meta
 
-__all__ = ["IncompleteRecord", "read_meta", "load_fill", "windowed_mean"]
+__all__ = ["IncompleteRecord", "read_meta", "load_fill", "windowed_mean", "drag_label"]
 
 
 def load_fill(folder):
@@ -20,3 +20,12 @@ def windowed_mean(force, column, lo_mm, hi_mm):
     if sel.empty:
         raise ValueError(f"no samples between {lo_mm} and {hi_mm} mm")
     return float(sel[column].mean())
+
+
+def drag_label(motion):
+    """Return a fill's drag speed as text from its motion parameters: "200 mm/s", or with a
+    speed step "50 mm/s, 10 from 550 mm"."""
+    text = f"{motion['speed_m_s'] * 1e3:g} mm/s"
+    if "slow_from_m" in motion:
+        text += f", {motion['slow_speed_m_s'] * 1e3:g} from {motion['slow_from_m'] * 1e3:g} mm"
+    return text

@@ -7,8 +7,8 @@ Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3
 two beds (`domain-large`; `domain-long` and `domain-deep` change only the length or the depth,
 to tell which boundary matters, and are reported the same way). --speed drags every bed at that
 speed instead of the presets' (at 50 mm/s the seeds scatter much less than at the default 200 mm/s,
-README "Rolling resistance"). Both presets run with each seed (the seed makes the bed: the two beds of one seed are
-different packings, so the seeds are not paired); the change is that of the seed means, with
+README "Rolling resistance"). Both presets run with each seed (the seed makes the bed: the two
+beds of one seed are different packings, so the seeds are not paired); the change is that of the seed means, with
 its standard error from the seeds' scatter, and "resolved" says whether the change +- 2
 standard errors lies inside the criterion (the message also says when it lies outside). Each row also gives the bed's packing fraction
 25-125 mm below its surface along the drag path (the layer the tooth cuts) and the tooth's depth
@@ -48,7 +48,8 @@ def row(preset, folder):
     snap = pd.read_csv(Path(folder) / "snap_0mm.csv")
     x1 = x0 + p["run"]["distance_m"] * 1e3
     tip = force.iloc[(force.disp_mm - 700).abs().argmin()]
-    gaps = disturbed_gaps(pd.read_csv(Path(folder) / f"pdr_{meta['snapshots'][-1]}mm.csv"), bed["length_m"] * 1e3)
+    last_pdr = pd.read_csv(Path(folder) / f"pdr_{meta['snapshots'][-1]}mm.csv")
+    gaps = disturbed_gaps(last_pdr, bed["length_m"] * 1e3)
     return dict(preset=preset, run=Path(folder).name, length_m=bed["length_m"], depth_m=bed["depth_m"], seed=meta["seed"],
                 particles=meta["particles"], steps=meta["steps"], wall_s=round(meta["wall_s"], 1),
                 mean_draft_N_600_800=round(windowed_mean(force, "draft_N", *WINDOW_MM), 2),
@@ -96,7 +97,8 @@ def main(argv=None):
                  ", outside it by 2 standard errors" if abs(change) - 2 * change_se >= CRITERION else
                  ", not resolved by these seeds"))
     records.write_json(out / "domain-size.json", dict(
-        window_mm=WINDOW_MM, seeds=args.seeds, speed_mm_s=args.speed, criterion=CRITERION, default_mean_draft_N=float(draft["default"].mean()),
+        window_mm=WINDOW_MM, seeds=args.seeds, speed_mm_s=args.speed, criterion=CRITERION,
+        default_mean_draft_N=float(draft["default"].mean()),
         seed_sd_draft_N={p: float(v.std(ddof=1)) if len(v) > 1 else math.nan for p, v in draft.items()},
         larger=verdicts))
     return 0
