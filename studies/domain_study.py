@@ -9,8 +9,9 @@ to tell which boundary matters, and are reported the same way). --speed drags ev
 speed instead of the presets' (at 50 mm/s the seeds scatter much less than at the default 200 mm/s,
 README "Rolling resistance"). Both presets run with each seed (the seed makes the bed: the two
 beds of one seed are different packings, so the seeds are not paired); the change is that of the seed means, with
-its standard error from the seeds' scatter, and "resolved" says whether the change +- 2
-standard errors lies inside the criterion (the message also says when it lies outside). Each row also gives the bed's packing fraction
+its standard error from the seeds' scatter, and "resolved" says whether the change's 95 %
+confidence interval (Student's t at Welch's degrees of freedom, postproc/stats.py) lies inside the
+criterion (the message also says when it lies outside). Each row also gives the bed's packing fraction
 25-125 mm below its surface along the drag path (the layer the tooth cuts) and the tooth's depth
 below that surface at 700 mm of drag, both from the records of the bed before the drag, to tell
 bed preparation from boundaries, and how near the disturbed zone at the end (PDR >= 0.1) comes
@@ -30,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from postproc.flow import disturbed_gaps, mean_surface, packing_fraction  # noqa: E402
 from postproc.records import load_fill, windowed_mean  # noqa: E402
-from postproc.stats import ratio_of_means  # noqa: E402
+from postproc.stats import ratio_interval  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import records, validate  # noqa: E402
 
@@ -83,18 +84,19 @@ def main(argv=None):
     by_case = {(r["preset"], r["seed"]): r["mean_draft_N_600_800"] for r in rows}
     verdicts = {}
     for big in args.larger:
-        ratio, change_se = ratio_of_means(draft["default"], draft[big])
+        ratio, change_se, half = ratio_interval(draft["default"], draft[big])
         change = ratio - 1
         per_seed = {s: by_case[big, s] / by_case["default", s] - 1 for s in args.seeds}
         v = verdicts[big] = dict(mean_draft_N=float(draft[big].mean()), change=change, change_standard_error=change_se,
-                                 change_per_seed=per_seed, met=abs(change) < CRITERION,
-                                 resolved=abs(change) + 2 * change_se < CRITERION)
+                                 change_ci95_half_width=half, change_per_seed=per_seed, met=abs(change) < CRITERION,
+                                 resolved=abs(change) + half < CRITERION)
         print(f"mean draft {WINDOW_MM[0]}-{WINDOW_MM[1]} mm: default {draft['default'].mean():.1f} N, {big} "
-              f"{v['mean_draft_N']:.1f} N: {change:+.1%} +- {change_se:.1%} (standard error; per seed "
+              f"{v['mean_draft_N']:.1f} N: {change:+.1%} +- {change_se:.1%} (standard error; 95 % interval "
+              f"+- {half:.1%}; per seed "
               + ", ".join(f"{x:+.1%}" for x in per_seed.values())
               + f"); criterion |change| < {CRITERION:.0%}: {'met' if v['met'] else 'NOT met'}"
-              + (", within it by 2 standard errors" if v["resolved"] else
-                 ", outside it by 2 standard errors" if abs(change) - 2 * change_se >= CRITERION else
+              + (", within it at 95 % confidence" if v["resolved"] else
+                 ", outside it at 95 % confidence" if abs(change) - half >= CRITERION else
                  ", not resolved by these seeds"))
     records.write_json(out / "domain-size.json", dict(
         window_mm=WINDOW_MM, seeds=args.seeds, speed_mm_s=args.speed, criterion=CRITERION,

@@ -11,8 +11,8 @@ the domain study (its default fills are this study's no-rolling ones). The compa
 figures and report are those of the first seed (<out>/comparison); <out>/seeds.csv holds every
 seed's draft over the last quarter of the drag and, at the end, its fill, shear-band angle,
 upheave above the tooth and PDR zone areas; <out>/seeds.json the seed means, their standard
-deviations and the draft ratio (rolling / no rolling) with its standard error (records only
-are read).
+deviations and the draft ratio (rolling / no rolling) with its standard error and 95 % interval
+(records only are read).
 """
 import math
 import subprocess
@@ -24,7 +24,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from postproc.compare import summarise  # noqa: E402
-from postproc.stats import ratio_of_means  # noqa: E402
+from postproc.stats import ratio_interval  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import records, validate  # noqa: E402
 
@@ -46,13 +46,15 @@ def seed_table(runs, seeds, out):
     mean, sd = table.mean(axis=0), table.std(axis=0, ddof=1) if len(seeds) > 1 else np.full(len(cols), math.nan)
     col = {c: i for i, c in enumerate(cols)}
     a, b = (col[f"mean_draft_N_last_quarter_{n}"] for n in MATERIALS)
-    ratio, ratio_se = ratio_of_means(table[:, a], table[:, b])  # independent: each material has its own beds
+    ratio, ratio_se, half = ratio_interval(table[:, a], table[:, b])  # independent: each material has its own beds
     summary = dict(seeds=list(seeds), mean={c: float(mean[i]) for c, i in col.items() if c != "seed"},
                    seed_sd={c: float(sd[i]) for c, i in col.items() if c != "seed"},
-                   draft_ratio_rolling_to_no_rolling=float(ratio), draft_ratio_standard_error=float(ratio_se))
+                   draft_ratio_rolling_to_no_rolling=float(ratio), draft_ratio_standard_error=float(ratio_se),
+                   draft_ratio_ci95_half_width=half)
     records.write_json(out / "seeds.json", summary)
     print(f"draft over the last quarter, {len(seeds)} seeds: no rolling {mean[a]:.1f} +- {sd[a]:.1f} N, rolling "
-          f"{mean[b]:.1f} +- {sd[b]:.1f} N (seed sd); ratio {ratio:.3f} +- {ratio_se:.3f} (standard error)")
+          f"{mean[b]:.1f} +- {sd[b]:.1f} N (seed sd); ratio {ratio:.3f} +- {ratio_se:.3f} (standard error; 95 % "
+          f"interval +- {half:.3f})")
     return summary
 
 

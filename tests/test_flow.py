@@ -47,3 +47,13 @@ def test_ratio_of_means_and_its_standard_error():
     # means 10 and 20 with standard errors 1 and 2: both 10 % relative, so 2 * sqrt(0.1^2 + 0.1^2)
     assert r == 2.0 and abs(se - 2 * math.sqrt(0.02)) < 1e-12
     assert math.isnan(ratio_of_means([10.0], [20.0])[1])
+
+
+def test_ratio_interval_widens_with_few_seeds():
+    from postproc.stats import ratio_interval
+    # equal relative scatter on both sides: Welch's degrees of freedom are n_a + n_b - 2
+    r, se, half = ratio_interval([9.0, 11.0], [18.0, 22.0])
+    assert r == 2.0 and abs(half / se - 4.302653) < 1e-5  # t(0.975, 2)
+    r, se, half = ratio_interval([9.0, 11.0, 10.0, 9.0, 11.0], [18.0, 22.0, 20.0, 18.0, 22.0])
+    assert abs(half / se - 2.306004) < 1e-5  # t(0.975, 8)
+    assert math.isnan(ratio_interval([10.0], [20.0])[2])
