@@ -6,8 +6,8 @@
 Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3 % between the
 two beds (`domain-large`; `domain-long` and `domain-deep` change only the length or the depth,
 to tell which boundary matters, and are reported the same way). --speed drags every bed at that
-speed instead of the presets' (at 50 mm/s the seeds scatter much less than at the default 200 mm/s,
-README "Rolling resistance"). Both presets run with each seed (the seed makes the bed: the two
+speed instead of the presets' (README "Domain size": at 50 mm/s the larger bed's seeds scatter by
+1.8 N against 3 N at 200 mm/s). Both presets run with each seed (the seed makes the bed: the two
 beds of one seed are different packings, so the seeds are not paired); the change is that of the seed means, with
 its standard error from the seeds' scatter, and "resolved" says whether the change's 95 %
 confidence interval (Student's t at Welch's degrees of freedom, postproc/stats.py) lies inside the
