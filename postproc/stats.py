@@ -28,3 +28,16 @@ def ratio_interval(a, b, confidence=0.95):
 def ratio_of_means(a, b):
     """Return (mean(b) / mean(a), its standard error): ratio_interval without the interval."""
     return ratio_interval(a, b)[:2]
+
+
+def least_squares(x, y):
+    """Return (coefficients, their standard errors, residual sd) of the ordinary least-squares fit
+    y = x @ coefficients (x: one row per sample; give it a column of ones for an intercept)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    coef, *_ = np.linalg.lstsq(x, y, rcond=None)
+    dof = len(y) - x.shape[1]
+    if dof < 1:
+        raise ValueError(f"least_squares: {len(y)} samples for {x.shape[1]} coefficients leave no residual")
+    resid = y - x @ coef
+    s2 = float(resid @ resid) / dof
+    return coef, np.sqrt(s2 * np.diag(np.linalg.inv(x.T @ x))), math.sqrt(s2)

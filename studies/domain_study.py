@@ -2,6 +2,7 @@
 
   /usr/bin/python3 studies/domain_study.py [--seeds 1 2 3] [--larger domain-large domain-long domain-deep]
                                            [--speed MM_S] [--out runs/domain-study] [--runs runs/fills]
+  /usr/bin/python3 studies/domain_study.py --pool TABLE.csv ... [--out DIR]
 
 Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3 % between the
 two beds (`domain-large`; `domain-long` and `domain-deep` change only the length or the depth,
@@ -17,7 +18,9 @@ below that surface at 700 mm of drag, both from the records of the bed before th
 bed preparation from boundaries, and how near the disturbed zone at the end (PDR >= 0.1) comes
 to the floor and to the far end wall. Writes <out>/domain-size.csv
 and <out>/domain-size.json (records only are read; the fills live in --runs and resume, see
-studies/batch.py; the larger beds run first, so the two cores finish together).
+studies/batch.py; the larger beds run first, so the two cores finish together). --pool runs no
+fill: it fits the draft of every fill in stored tables on bed length and depth (least squares),
+to separate the two boundaries over checks made on different default beds.
 """
 import json
 import math
@@ -31,7 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from postproc.flow import disturbed_gaps, mean_surface, packing_fraction  # noqa: E402
 from postproc.records import load_fill, windowed_mean  # noqa: E402
-from postproc.stats import ratio_interval  # noqa: E402
+from postproc.stats import least_squares, ratio_interval  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import records, validate  # noqa: E402
 
@@ -62,6 +65,28 @@ def row(preset, folder):
                 disturbed_floor_gap_mm_800=round(gaps["floor_gap_mm"]), disturbed_wall_gap_mm_800=round(gaps["wall_gap_mm"]))
 
 
+def boundary_effects(tables):
+    """Return the pooled fit of the mean draft over 600-800 mm on bed length and depth over stored
+    domain tables (one speed, code and material): dict with the relative change per 25 % of the
+    default bed's length and per 25 % of its depth (of the pooled mean draft), their standard
+    errors, the residual sd (N) and each bed's seeds. Every larger bed is also deeper in
+    `domain-large`, so the two effects are only as separate as the tables' beds make them."""
+    rows = pd.concat([pd.read_csv(t) for t in tables], ignore_index=True)
+    speeds = {json.loads(Path(t).with_suffix(".json").read_text())["speed_mm_s"] for t in tables}
+    if len(speeds) > 1:
+        raise validate.InputError(f"--pool: the tables were dragged at different speeds {sorted(speeds, key=str)}; pool one speed")
+    if rows.groupby(["length_m", "depth_m"]).ngroups < 3:
+        raise validate.InputError("--pool: the tables hold fewer than 3 bed sizes; a length and a depth effect need 3")
+    y = rows.mean_draft_N_600_800.to_numpy()
+    x = np.column_stack([np.ones(len(rows)), rows.length_m, rows.depth_m])
+    coef, se, resid_sd = least_squares(x, y)
+    step = 0.25 * np.array([0.0, rows.length_m.min(), rows.depth_m.min()]) / y.mean()
+    beds = {f"{L}x{D}": sorted(g.mean_draft_N_600_800.tolist()) for (L, D), g in rows.groupby(["length_m", "depth_m"])}
+    return dict(change_per_25pc_length=coef[1] * step[1], change_per_25pc_length_se=se[1] * step[1],
+                change_per_25pc_depth=coef[2] * step[2], change_per_25pc_depth_se=se[2] * step[2],
+                residual_sd_N=resid_sd, mean_draft_N=float(y.mean()), beds=beds)
+
+
 def main(argv=None):
     ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
@@ -70,8 +95,19 @@ def main(argv=None):
     ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the presets')")
     ap.add_argument("--out", default=str(ROOT / "runs" / "domain-study"), help="folder of the summary")
     ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with other studies)")
+    ap.add_argument("--pool", nargs="+", metavar="CSV", help="run no fill: fit the draft on bed length and depth "
+                    "over these stored tables (domain-size*.csv, one speed) and write <out>/domain-pooled.json")
     args = ap.parse_args(argv)
     out, runs = Path(args.out), Path(args.runs)
+    if args.pool:
+        fit = boundary_effects(args.pool)
+        out.mkdir(parents=True, exist_ok=True)
+        records.write_json(out / "domain-pooled.json", dict(tables=[Path(t).name for t in args.pool], **fit))
+        print(f"{sum(map(len, fit['beds'].values()))} fills on {len(fit['beds'])} beds: +25 % length "
+              f"{fit['change_per_25pc_length']:+.1%} +- {fit['change_per_25pc_length_se']:.1%}, +25 % depth "
+              f"{fit['change_per_25pc_depth']:+.1%} +- {fit['change_per_25pc_depth_se']:.1%} (standard errors; "
+              f"residual sd {fit['residual_sd_N']:.1f} N)")
+        return 0
     presets = ["default"] + args.larger
     cases = [(p, s) for p in reversed(presets) for s in args.seeds]
     folders = batch.store({(p, s): dict(preset=p, material=MATERIAL, seed=s, speed_mm_s=args.speed)

@@ -1,8 +1,10 @@
 """Known answers of the record measures in postproc/flow.py and postproc/stats.py (no YADE)."""
+import json
 import math
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from postproc.flow import disturbed_gaps, heave, packing_fraction, shear_band_angle
 
@@ -57,3 +59,33 @@ def test_ratio_interval_widens_with_few_seeds():
     r, se, half = ratio_interval([9.0, 11.0, 10.0, 9.0, 11.0], [18.0, 22.0, 20.0, 18.0, 22.0])
     assert abs(half / se - 2.306004) < 1e-5  # t(0.975, 8)
     assert math.isnan(ratio_interval([10.0], [20.0])[2])
+
+
+def test_least_squares_recovers_a_plane_and_its_scatter():
+    from postproc.stats import least_squares
+    rng = np.random.default_rng(3)
+    L, D = rng.uniform(1.5, 2.2, 400), rng.uniform(0.3, 0.6, 400)
+    y = 60.0 + 10.0 * L - 20.0 * D + rng.normal(0, 2.0, 400)
+    coef, se, sd = least_squares(np.column_stack([np.ones(400), L, D]), y)
+    assert np.all(np.abs(coef - [60.0, 10.0, -20.0]) < 3 * se)   # within 3 standard errors
+    assert abs(sd - 2.0) < 0.2                                  # 400 samples: sd known to 3.5 %
+
+
+def test_domain_pool_fits_length_and_depth_from_stored_tables(tmp_path):
+    """studies/domain_study.py --pool: a draft that grows with length only gives a length effect
+    of 25 % x length x slope / mean draft and no depth effect; tables at two speeds are refused."""
+    from studies.domain_study import boundary_effects
+    from yade_scripts.validate import InputError
+    beds = [(1.7, 0.375), (1.7, 0.45), (2.125, 0.46875), (2.125, 0.5625)]
+    rows = [dict(length_m=L, depth_m=D, seed=s, mean_draft_N_600_800=40.0 + 20.0 * L + (-0.5, 0.5)[s])
+            for L, D in beds for s in (0, 1)]
+    for name, part, speed in (("a", rows[:4], None), ("b", rows[4:], None), ("c", rows[4:], 50.0)):
+        pd.DataFrame(part).to_csv(tmp_path / f"{name}.csv", index=False)
+        (tmp_path / f"{name}.json").write_text(json.dumps(dict(speed_mm_s=speed)))
+    fit = boundary_effects([tmp_path / "a.csv", tmp_path / "b.csv"])
+    mean = np.mean([r["mean_draft_N_600_800"] for r in rows])
+    assert math.isclose(fit["change_per_25pc_length"], 0.25 * 1.7 * 20.0 / mean, rel_tol=1e-9)
+    assert abs(fit["change_per_25pc_depth"]) < 1e-9
+    assert math.isclose(fit["residual_sd_N"], math.sqrt(8 * 0.25 / 5), rel_tol=1e-9)
+    with pytest.raises(InputError, match="--pool"):
+        boundary_effects([tmp_path / "a.csv", tmp_path / "c.csv"])
