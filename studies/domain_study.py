@@ -68,9 +68,12 @@ def row(preset, folder):
 def boundary_effects(tables):
     """Return the pooled fit of the mean draft over 600-800 mm on bed length and depth over stored
     domain tables (one speed, code and material): dict with the relative change per 25 % of the
-    default bed's length and per 25 % of its depth (of the pooled mean draft), their standard
-    errors, the residual sd (N) and each bed's seeds. Every larger bed is also deeper in
+    smallest bed's length and per 25 % of its depth (of the pooled mean draft), their standard
+    errors, the residual sd (N) and each bed's drafts (N). Every larger bed is also deeper in
     `domain-large`, so the two effects are only as separate as the tables' beds make them."""
+    for t in tables:
+        if not (Path(t).is_file() and Path(t).with_suffix(".json").is_file()):
+            raise validate.InputError(f"--pool: {t} is not a domain table with its .json beside it")
     rows = pd.concat([pd.read_csv(t) for t in tables], ignore_index=True)
     speeds = {json.loads(Path(t).with_suffix(".json").read_text())["speed_mm_s"] for t in tables}
     if len(speeds) > 1:

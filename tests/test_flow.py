@@ -87,5 +87,6 @@ def test_domain_pool_fits_length_and_depth_from_stored_tables(tmp_path):
     assert math.isclose(fit["change_per_25pc_length"], 0.25 * 1.7 * 20.0 / mean, rel_tol=1e-9)
     assert abs(fit["change_per_25pc_depth"]) < 1e-9
     assert math.isclose(fit["residual_sd_N"], math.sqrt(8 * 0.25 / 5), rel_tol=1e-9)
-    with pytest.raises(InputError, match="--pool"):
-        boundary_effects([tmp_path / "a.csv", tmp_path / "c.csv"])
+    for bad in ([tmp_path / "a.csv", tmp_path / "c.csv"], [tmp_path / "a.csv", tmp_path / "missing.csv"]):
+        with pytest.raises(InputError, match="--pool"):
+            boundary_effects(bad)
