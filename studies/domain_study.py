@@ -78,16 +78,16 @@ def boundary_effects(tables):
     speeds = {json.loads(Path(t).with_suffix(".json").read_text())["speed_mm_s"] for t in tables}
     if len(speeds) > 1:
         raise validate.InputError(f"--pool: the tables were dragged at different speeds {sorted(speeds, key=str)}; pool one speed")
-    if rows.groupby(["length_m", "depth_m"]).ngroups < 3:
+    beds = {f"{L}x{D}": sorted(g.mean_draft_N_600_800.tolist()) for (L, D), g in rows.groupby(["length_m", "depth_m"])}
+    if len(beds) < 3:
         raise validate.InputError("--pool: the tables hold fewer than 3 bed sizes; a length and a depth effect need 3")
     y = rows.mean_draft_N_600_800.to_numpy()
-    x = np.column_stack([np.ones(len(rows)), rows.length_m, rows.depth_m])
-    coef, se, resid_sd = least_squares(x, y)
-    step = 0.25 * np.array([0.0, rows.length_m.min(), rows.depth_m.min()]) / y.mean()
-    beds = {f"{L}x{D}": sorted(g.mean_draft_N_600_800.tolist()) for (L, D), g in rows.groupby(["length_m", "depth_m"])}
-    return dict(change_per_25pc_length=coef[1] * step[1], change_per_25pc_length_se=se[1] * step[1],
-                change_per_25pc_depth=coef[2] * step[2], change_per_25pc_depth_se=se[2] * step[2],
-                residual_sd_N=resid_sd, mean_draft_N=float(y.mean()), beds=beds)
+    coef, se, resid_sd = least_squares(np.column_stack([np.ones(len(rows)), rows.length_m, rows.depth_m]), y)
+    fit = dict(residual_sd_N=resid_sd, mean_draft_N=float(y.mean()), beds=beds)
+    for i, name in ((1, "length"), (2, "depth")):
+        step = 0.25 * rows[f"{name}_m"].min() / y.mean()  # relative change per 25 % of the smallest bed's size
+        fit[f"change_per_25pc_{name}"], fit[f"change_per_25pc_{name}_se"] = coef[i] * step, se[i] * step
+    return fit
 
 
 def main(argv=None):
