@@ -25,6 +25,22 @@ def ratio_interval(a, b, confidence=0.95):
     return ratio, se, float(stats.t.ppf(0.5 + confidence / 2, dof) * se)
 
 
+def paired_ratio_interval(a, b, confidence=0.95):
+    """Return (mean(b) / mean(a), its standard error, half width of its confidence interval) for
+    paired samples (a[i] and b[i] share a seed's grains); nan error and width with fewer than 2 pairs.
+
+    The ratio estimator's first-order error: the scatter of b[i] - ratio a[i] over the pairs, so
+    what the two members of a pair share cancels; Student's t at n - 1 degrees of freedom."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    if a.shape != b.shape:
+        raise ValueError(f"paired_ratio_interval: {len(a)} and {len(b)} samples are not pairs")
+    ratio = float(b.mean() / a.mean())
+    if len(a) < 2:
+        return ratio, math.nan, math.nan
+    se = float((b - ratio * a).std(ddof=1) / math.sqrt(len(a)) / a.mean())
+    return ratio, se, float(stats.t.ppf(0.5 + confidence / 2, len(a) - 1) * se)
+
+
 def ratio_of_means(a, b):
     """Return (mean(b) / mean(a), its standard error): ratio_interval without the interval."""
     return ratio_interval(a, b)[:2]

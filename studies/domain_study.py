@@ -1,7 +1,7 @@
 """Domain-size check: the default fill and the same fill on a bed 25 % longer and 25 % deeper.
 
   /usr/bin/python3 studies/domain_study.py [--seeds 1 2 3] [--larger domain-large domain-long domain-deep]
-                                           [--speed MM_S] [--out runs/domain-study] [--runs runs/fills]
+                                           [--paired] [--speed MM_S] [--out runs/domain-study] [--runs runs/fills]
   /usr/bin/python3 studies/domain_study.py --pool TABLE.csv ... [--out DIR]
 
 Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3 % between the
@@ -12,7 +12,10 @@ speed instead of the presets' (README "Domain size": at 50 mm/s the larger bed's
 beds of one seed are different packings, so the seeds are not paired); the change is that of the seed means, with
 its standard error from the seeds' scatter, and "resolved" says whether the change's 95 %
 confidence interval (Student's t at Welch's degrees of freedom, postproc/stats.py) lies inside the
-criterion (the message also says when it lies outside). Each row also gives the bed's packing fraction
+criterion (the message also says when it lies outside). --paired (domain-long only) compares each
+larger bed with the default fill on that very bed cut to the default's length (preset
+default-cut-long, packing.cut_bed): the two fills of a seed then share their grains and differ by
+the end wall, and the error is that of the paired differences. Each row also gives the bed's packing fraction
 25-125 mm below its surface along the drag path (the layer the tooth cuts) and the tooth's depth
 below that surface at 700 mm of drag, both from the records of the bed before the drag, to tell
 bed preparation from boundaries, and how near the disturbed zone at the end (PDR >= 0.1) comes
@@ -34,11 +37,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from postproc.flow import disturbed_gaps, mean_surface, packing_fraction  # noqa: E402
 from postproc.records import load_fill, windowed_mean  # noqa: E402
-from postproc.stats import least_squares, ratio_interval  # noqa: E402
+from postproc.stats import least_squares, paired_ratio_interval, ratio_interval  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import records, validate  # noqa: E402
 
 LARGER = ("domain-large", "domain-long", "domain-deep")
+CUT = {"domain-long": "default-cut-long"}  # the default bed cut from a larger one (only the length is cut)
 MATERIAL = ROOT / "calibration/materials/corn-no-rolling.toml"  # the default preset's
 WINDOW_MM = (600, 800)
 CRITERION = 0.03
@@ -95,6 +99,8 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--larger", nargs="+", default=["domain-large"], choices=LARGER,
                     help="the larger beds to compare with the default (default: domain-large)")
+    ap.add_argument("--paired", action="store_true", help="compare each larger bed with the default fill on "
+                    "that bed cut to the default's length (domain-long only)")
     ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the presets')")
     ap.add_argument("--out", default=str(ROOT / "runs" / "domain-study"), help="folder of the summary")
     ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with other studies)")
@@ -111,7 +117,10 @@ def main(argv=None):
               f"{fit['change_per_25pc_depth']:+.1%} +- {fit['change_per_25pc_depth_se']:.1%} (standard errors; "
               f"residual sd {fit['residual_sd_N']:.1f} N)")
         return 0
-    presets = ["default"] + args.larger
+    if args.paired and set(args.larger) - set(CUT):
+        raise validate.InputError(f"--paired: a bed is cut to length only; --larger must be among {', '.join(CUT)}")
+    small = {big: CUT[big] if args.paired else "default" for big in args.larger}
+    presets = list(dict.fromkeys(small.values())) + args.larger
     cases = [(p, s) for p in reversed(presets) for s in args.seeds]
     folders = batch.store({(p, s): dict(preset=p, material=MATERIAL, seed=s, speed_mm_s=args.speed)
                            for p, s in cases}, runs)
@@ -119,17 +128,18 @@ def main(argv=None):
     rows = [row(p, folders[p, s]) for p, s in cases]
     cols = list(rows[0])
     records.write_csv(out / "domain-size.csv", cols, [[r[c] for c in cols] for r in rows])
-    draft = {p: np.array([r["mean_draft_N_600_800"] for r in rows if r["preset"] == p]) for p in presets}
     by_case = {(r["preset"], r["seed"]): r["mean_draft_N_600_800"] for r in rows}
+    draft = {p: np.array([by_case[p, s] for s in args.seeds]) for p in presets}
     verdicts = {}
     for big in args.larger:
-        ratio, change_se, half = ratio_interval(draft["default"], draft[big])
+        ref = small[big]
+        ratio, change_se, half = (paired_ratio_interval if args.paired else ratio_interval)(draft[ref], draft[big])
         change = ratio - 1
-        per_seed = {s: by_case[big, s] / by_case["default", s] - 1 for s in args.seeds}
-        v = verdicts[big] = dict(mean_draft_N=float(draft[big].mean()), change=change, change_standard_error=change_se,
-                                 change_ci95_half_width=half, change_per_seed=per_seed, met=abs(change) < CRITERION,
-                                 resolved=abs(change) + half < CRITERION)
-        print(f"mean draft {WINDOW_MM[0]}-{WINDOW_MM[1]} mm: default {draft['default'].mean():.1f} N, {big} "
+        per_seed = {s: by_case[big, s] / by_case[ref, s] - 1 for s in args.seeds}
+        v = verdicts[big] = dict(against=ref, paired=args.paired, mean_draft_N=float(draft[big].mean()), change=change,
+                                 change_standard_error=change_se, change_ci95_half_width=half, change_per_seed=per_seed,
+                                 met=abs(change) < CRITERION, resolved=abs(change) + half < CRITERION)
+        print(f"mean draft {WINDOW_MM[0]}-{WINDOW_MM[1]} mm: {ref} {draft[ref].mean():.1f} N, {big} "
               f"{v['mean_draft_N']:.1f} N: {change:+.1%} +- {change_se:.1%} (standard error; 95 % interval "
               f"+- {half:.1%}; per seed "
               + ", ".join(f"{x:+.1%}" for x in per_seed.values())
@@ -138,8 +148,8 @@ def main(argv=None):
                  ", outside it at 95 % confidence" if abs(change) - half >= CRITERION else
                  ", not resolved by these seeds"))
     records.write_json(out / "domain-size.json", dict(
-        window_mm=WINDOW_MM, seeds=args.seeds, speed_mm_s=args.speed, criterion=CRITERION,
-        default_mean_draft_N=float(draft["default"].mean()),
+        window_mm=WINDOW_MM, seeds=args.seeds, speed_mm_s=args.speed, criterion=CRITERION, paired=args.paired,
+        mean_draft_N={p: float(draft[p].mean()) for p in presets},
         seed_sd_draft_N={p: float(v.std(ddof=1)) if len(v) > 1 else math.nan for p, v in draft.items()},
         larger=verdicts))
     return 0

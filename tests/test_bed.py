@@ -1,4 +1,8 @@
 """The bed: rained deeper than asked, struck off flat at its depth, settled (yade_scripts/packing.py)."""
+import math
+
+import pytest
+
 from tests.conftest import ROOT
 from yade_scripts import materials, packing
 
@@ -16,3 +20,27 @@ def test_bed_is_struck_off_flat_at_its_depth(yade_O, tmp_path, monkeypatch):
     assert max(tops) <= depth + 1e-9
     assert min(tops) >= depth - 2 * d
     assert depth - 0.6 * d < info["surface_m"] < depth
+
+
+def test_cut_bed_keeps_the_longer_beds_grains(yade_O, tmp_path, monkeypatch):
+    monkeypatch.setattr(packing, "CACHE_DIR", tmp_path)
+    mat = materials.load(ROOT / "tests/reference/quick-material.toml")
+    mat["particles"]["d_mean_m"] = d = 0.02
+    quiet = dict(log=lambda *a: None)
+    parent = packing.make_bed(yade_O, mat, 0.8, 0.16, 0.032, seed=3, **quiet)
+    before = {b.shape.radius: tuple(b.state.pos)[:2] for b in packing.grains(yade_O)}  # radii are random: unique
+    length = 0.6
+    info = packing.make_bed(yade_O, mat, length, 0.16, 0.032, seed=3, cut_from=0.8, **quiet)
+    gs = packing.grains(yade_O)
+    assert info["cut_from_length_m"] == 0.8 and info["parent_key"] == parent["key"] and info["grains"] == len(gs)
+    assert len(before) == parent["grains"] and all(b.shape.radius in before for b in gs)
+    assert max(b.state.pos[0] + b.shape.radius for b in gs) <= length + 1e-3
+    # the grains that were left of the cut stay (all of them, bottom layer too) and barely move:
+    # measured, the median grain by 0.003 d and the most 0.55 d (at the new end wall), and the
+    # mean surface falls by 0.12 d (whole bed against whole bed); bounded at 0.05 d and 0.15 d
+    assert len(gs) == sum(x + r <= length for r, (x, y) in before.items())
+    moved = sorted(math.dist(tuple(b.state.pos)[:2], before[b.shape.radius]) for b in gs)
+    assert moved[len(moved) // 2] < 0.05 * d
+    assert abs(info["surface_m"] - parent["surface_m"]) < 0.15 * d
+    with pytest.raises(ValueError, match="cannot cut"):
+        packing.cut_bed(yade_O, mat, 0.9, parent)

@@ -61,6 +61,18 @@ def test_ratio_interval_widens_with_few_seeds():
     assert math.isnan(ratio_interval([10.0], [20.0])[2])
 
 
+def test_paired_ratio_interval_cancels_what_pairs_share():
+    from postproc.stats import paired_ratio_interval, ratio_interval
+    a = np.array([70.0, 80.0, 75.0, 72.0, 78.0])  # seed-to-seed scatter of 4 N
+    b = 1.03 * a + np.array([0.2, -0.2, 0.1, -0.1, 0.0])  # + 3 % and a scatter of 0.2 N within pairs
+    r, se, half = paired_ratio_interval(a, b)
+    assert abs(r - 1.03) < 1e-3 and abs(half / se - 2.776445) < 1e-5  # t(0.975, 4)
+    assert se < 0.003 < ratio_interval(a, b)[1] / 5  # unpaired, the seeds' scatter swamps the 3 %
+    assert math.isnan(paired_ratio_interval([10.0], [20.0])[1])
+    with pytest.raises(ValueError, match="not pairs"):
+        paired_ratio_interval([1.0, 2.0], [1.0])
+
+
 def test_least_squares_recovers_a_plane_and_its_scatter():
     from postproc.stats import least_squares
     rng = np.random.default_rng(3)
@@ -90,3 +102,12 @@ def test_domain_pool_fits_length_and_depth_from_stored_tables(tmp_path):
     for bad in ([tmp_path / "a.csv", tmp_path / "c.csv"], [tmp_path / "a.csv", tmp_path / "missing.csv"]):
         with pytest.raises(InputError, match="--pool"):
             boundary_effects(bad)
+
+
+def test_domain_paired_refuses_a_bed_it_cannot_cut(tmp_path):
+    """studies/domain_study.py --paired: only the length is cut, so a deeper bed is refused before any fill."""
+    from studies.domain_study import main
+    from yade_scripts.validate import InputError
+    with pytest.raises(InputError, match="--paired"):
+        main(["--paired", "--larger", "domain-long", "domain-deep", "--out", str(tmp_path), "--runs", str(tmp_path)])
+    assert not any(tmp_path.iterdir())

@@ -1,6 +1,7 @@
 """Presets: every one loads and passes the checks; the domain check's beds are the default's
 with the length and depth (domain-large), the length only (domain-long) or the depth only
-(domain-deep) 1.25 x the default's; the fill store names fills by their scene."""
+(domain-deep) 1.25 x the default's, and default-cut-long is the default on domain-long's bed cut
+to length; the fill store names fills by their scene."""
 import pytest
 
 from yade_scripts import fill
@@ -20,6 +21,25 @@ def test_domain_presets_are_the_default_on_a_bed_25_percent_larger(name, scaled)
     assert large["bed"]["seed"] == default["bed"]["seed"]
     for section in ("material", "bucket", "motion", "run"):
         assert large[section] == default[section]
+
+
+def test_default_cut_long_is_the_default_on_the_long_bed_cut(tmp_path, monkeypatch):
+    import shutil
+    default, cut = fill.load_config("default"), fill.load_config("default-cut-long")
+    assert cut["bed"].pop("cut_from") == {"preset": "domain-long", "length_m": fill.load_config("domain-long")["bed"]["length_m"]}
+    assert {k: cut[k] for k in default if k != "preset"} == {k: default[k] for k in default if k != "preset"}
+    # only the length may be cut: a bed cut from a deeper one is refused, naming the field
+    for f in fill.PRESETS.glob("*.toml"):
+        shutil.copy(f, tmp_path)
+    (tmp_path / "cut-deep.toml").write_text('base = "default"\n[bed]\ncut_from = "domain-large"\n')
+    (tmp_path / "cut-none.toml").write_text('base = "default"\n[bed]\ncut_from = "nowhere"\n')
+    monkeypatch.setattr(fill, "PRESETS", tmp_path)
+    for name in ("cut-deep", "cut-none"):
+        with pytest.raises(fill.v.InputError, match="bed.cut_from"):
+            fill.load_config(name)
+    (tmp_path / "cut-long.toml").write_text('base = "domain-long"\n[bed]\ncut_from = "domain-long"\n')
+    with pytest.raises(fill.v.InputError, match="bed.length_m"):
+        fill.load_config("cut-long")
 
 
 def test_fill_store_names_are_keyed_by_the_scene_not_the_preset_name():

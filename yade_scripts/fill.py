@@ -28,7 +28,7 @@ PRESETS = ROOT / "studies" / "presets"
 SECTIONS = {
     "material": None,
     "particles": {"d_mean_m", "d_spread"},
-    "bed": {"length_m", "depth_m", "overfill_m", "seed"},
+    "bed": {"length_m", "depth_m", "overfill_m", "seed", "cut_from"},
     "bucket": set(bucket_mod.DEFAULTS),
     "motion": {"mode", "speed_m_s", "start_x_m", "engage_m", "dig_angle_deg", "max_depth_m",
                "effective_weight_N", "bucket_mass_kg", "path_file", "slow_from_m", "slow_speed_m_s"},
@@ -61,6 +61,15 @@ def load_config(preset="default", material=None, overrides=None):
     """Return the checked run configuration: a preset, a material file and command-line overrides."""
     cfg = read_preset(preset)
     cfg["preset"] = preset
+    parent = cfg.get("bed", {}).get("cut_from")
+    if parent is not None:
+        # the bed of the preset `parent` (same material, depth, overfill and seed), cut to this length
+        pbed = read_preset(v.choice("bed.cut_from", parent, preset_names()))
+        if any(pbed["bed"][k] != cfg["bed"][k] for k in ("depth_m", "overfill_m")) or "cut_from" in pbed["bed"] \
+                or pbed.get("particles") != cfg.get("particles"):
+            raise v.InputError(f"bed.cut_from: preset {parent}'s bed is not this one's made longer "
+                               "(only the length may differ)")
+        cfg["bed"]["cut_from"] = {"preset": parent, "length_m": pbed["bed"]["length_m"]}
     for section, values in (overrides or {}).items():
         cfg.setdefault(section, {}).update({k: val for k, val in values.items() if val is not None})
     mat_path = Path(material or cfg["material"])
@@ -83,6 +92,8 @@ def check_config(cfg):
     v.number("bed.depth_m", bed["depth_m"], lo=8 * d, hi=5.0)
     v.number("bed.overfill_m", bed["overfill_m"], lo=d, hi=bed["depth_m"])
     v.number("--seed", bed["seed"], lo=0, hi=2**31 - 1, integer=True)
+    if "cut_from" in bed:
+        v.number("bed.length_m", bed["length_m"], lo=20 * d, hi=bed["cut_from"]["length_m"], hi_open=True)
     v.choice("motion.mode", mo["mode"], ("path", "free"))
     v.number("--speed", mo["speed_m_s"] * 1e3, lo=0, lo_open=True, hi=2000)
     length = bucket_mod.length(cfg["bucket"])
@@ -137,8 +148,9 @@ class FillRun:
         """Make the bed (cached), place the bucket with the tooth engaged, install the engines."""
         from yade import O
         bed, mo = self.cfg["bed"], self.cfg["motion"]
+        cut = bed.get("cut_from")
         self.bed = packing.make_bed(O, self.mat, bed["length_m"], bed["depth_m"], bed["overfill_m"], bed["seed"],
-                                    log=self.log)
+                                    log=self.log, cut_from=cut and cut["length_m"])
         x0 = mo["start_x_m"]
         # the levelled bed's mean surface (column tops over the whole bed): a local measure near
         # the start scatters by 1-2 mm, and 1 mm of cut depth is about 2.4 % of the draft

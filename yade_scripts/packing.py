@@ -100,13 +100,16 @@ def add_box_walls(O, steel_id, walls, t):
             for x, y, hx, hy in walls]
 
 
-def bed_key(mat, length, depth, overfill, seed):
-    """Return the hash of everything that makes a bed: material, size, seed, criterion, code, YADE."""
+def bed_key(mat, length, depth, overfill, seed, cut_from=None):
+    """Return the hash of everything that makes a bed: material, size, seed, criterion, code, YADE
+    and, for a bed cut from a longer one, that bed's length."""
     from .runtime import yade_version
     src = b"".join(Path(m.__file__).read_bytes() for m in (materials, engines)) + Path(__file__).read_bytes()
     spec = {k: mat[k] for k in ("contact", "rolling", "particles")}
     spec.update(length=length, depth=depth, seed=seed, settle=SETTLE, overfill_m=overfill, yade=yade_version(),
                 code=hashlib.sha256(src).hexdigest())
+    if cut_from is not None:
+        spec["cut_from_length_m"] = cut_from
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -174,9 +177,11 @@ def bulk_density(O, mat, x_lo, x_hi, y_lo, y_hi):
     return mass / ((x_hi - x_lo) * (y_hi - y_lo) * materials.thickness(mat))
 
 
-def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True):
+def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True, cut_from=None):
     """Build (or load from the cache, unless cache=False) a bed rained into a box of `length`
-    x (3 depth) to `depth` + `overfill` (m), settled, struck off flat at `depth` and settled again.
+    x (3 depth) to `depth` + `overfill` (m), settled, struck off flat at `depth` and settled again;
+    or, with cut_from = the length (m) of a longer bed, that bed (same material, depth, overfill
+    and seed) cut to `length` (cut_bed).
 
     Why the strike-off: rained and settled as it falls, a surface domes by +-10
     mm and drops by up to 40 mm within 0.3 m of the end walls, more in a longer and deeper bed
@@ -189,13 +194,17 @@ def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True):
     The number of grains rained fills depth + overfill (m) at a packing fraction of 0.82. Returns a dict with
     grain and steel material ids, wall ids, surface height, bulk density and the cache key.
     """
-    key = bed_key(mat, length, depth, overfill, seed)
+    key = bed_key(mat, length, depth, overfill, seed, cut_from)
     path = CACHE_DIR / f"bed-{key}.yade.gz"
     info_path = path.with_suffix(".json")
     if not (cache and path.exists() and info_path.exists()):
-        info = _settle_bed(O, mat, length, depth, overfill, seed, key, log)
+        if cut_from is None:
+            info = _settle_bed(O, mat, length, depth, overfill, seed, key, log)
+        else:
+            info = cut_bed(O, mat, length, make_bed(O, mat, cut_from, depth, overfill, seed, log, cache), log)
+            info.update(key=key, overfill_m=overfill, seed=seed)
         CACHE_DIR.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(".tmp-" + path.name)
+        tmp = path.with_name(f".tmp-{os.getpid()}-" + path.name)  # two fills may make one bed at once
         O.save(str(tmp))
         os.replace(tmp, path)
         from .records import write_json
@@ -213,27 +222,67 @@ def _settle_bed(O, mat, length, depth, overfill, seed, key, log):
     O.reset()
     grain_id, steel_id = materials.add_to_scene(O, mat)
     t = materials.thickness(mat)
-    _, r, r_max = radius_range(mat)
-    wall = 2 * r
-    walls = add_box_walls(O, steel_id, [(0.5 * length, -wall, 0.5 * length + 2 * wall, wall),
-                                        (-wall, 1.5 * depth, wall, 1.5 * depth + wall),
-                                        (length + wall, 1.5 * depth, wall, 1.5 * depth + wall)], t)
+    r = radius_range(mat)[1]
+    walls = add_box_walls(O, steel_id, box_walls(mat, length, depth), t)
     n = len(rain(O, mat, grain_id, 0.0, length, 0.0, depth + overfill, seed))
     O.engines = engines.standard(mat, grain_id, steel_id)
     O.dt = stable_dt(mat, SETTLE["dt_safety"])
     settle(O, n, mat, log)
-    lowest = min(column_tops(O, 2 * wall, length - 2 * wall))
+    lowest = min(column_tops(O, 4 * r, length - 4 * r))
     if lowest < depth:
         raise RuntimeError(f"rained bed too low to strike off at {depth:.3f} m: a column tops out at {lowest:.3f} m "
                            f"(raise bed.overfill_m, now {overfill})")
     struck = strike_off(O, depth)
-    n -= struck
+    info = dict(key=key, struck_off=struck, overfill_m=overfill, seed=seed, grain_mat=grain_id, steel_mat=steel_id,
+                walls=walls)
+    info.update(_resettle(O, mat, length, depth, n - struck, log))
+    log(f"bed: {info['grains']} grains ({struck} struck off) settled in {info['settle_time_s']:.2f} s simulated "
+        f"(unbalanced {info['settle_unbalanced']:.3g}, ke ratio {info['settle_ke_ratio']:.2g}); surface "
+        f"{info['surface_m'] * 1e3:.1f} mm, bulk density {info['bulk_density_kg_m3']:.0f} kg/m3")
+    return info
+
+
+def box_walls(mat, length, depth):
+    """Return a bed box's floor and end walls as add_box_walls' (x, y, half_x, half_y), 2 r_mean thick."""
+    wall = 2 * radius_range(mat)[1]
+    return [(0.5 * length, -wall, 0.5 * length + 2 * wall, wall), (-wall, 1.5 * depth, wall, 1.5 * depth + wall),
+            (length + wall, 1.5 * depth, wall, 1.5 * depth + wall)]
+
+
+def _resettle(O, mat, length, depth, n, log):
+    """Settle the n grains of a struck-off or cut bed; return its size, surface, density and settling info."""
     t_settle, unb, ke = settle(O, n, mat, log, t_min_s=SETTLE["t_min_after_strike_s"])
-    surf = surface_height(O, 2 * wall, length - 2 * wall)
-    rho = bulk_density(O, mat, 0.1 * length, 0.9 * length, 3 * r, surf - 3 * r)
-    info = dict(key=key, grains=n, struck_off=struck, overfill_m=overfill, length_m=length, depth_m=depth, seed=seed,
-                grain_mat=grain_id, steel_mat=steel_id, walls=walls, surface_m=surf, bulk_density_kg_m3=rho,
+    r = radius_range(mat)[1]
+    surf = surface_height(O, 4 * r, length - 4 * r)
+    return dict(grains=n, length_m=length, depth_m=depth, surface_m=surf,
+                bulk_density_kg_m3=bulk_density(O, mat, 0.1 * length, 0.9 * length, 3 * r, surf - 3 * r),
                 settle_time_s=t_settle, settle_unbalanced=unb, settle_ke_ratio=ke, settle_criterion=SETTLE)
-    log(f"bed: {n} grains ({struck} struck off) settled in {t_settle:.2f} s simulated (unbalanced {unb:.3g}, "
-        f"ke ratio {ke:.2g}); surface {surf * 1e3:.1f} mm, bulk density {rho:.0f} kg/m3")
+
+
+def cut_bed(O, mat, length, parent, log=print):
+    """Cut the settled bed in the scene (info dict `parent`, as make_bed returns) to `length` (m)
+    and settle it again; return the new bed's info dict.
+
+    Grains reaching past x = length are erased and the end wall is rebuilt there. The shorter bed
+    then holds the longer one's grains, so that a fill on each differs by the end wall and not by
+    the packing (a paired domain check: studies/domain_study.py --paired). On the test bed (0.8 x
+    0.16 m of 20 mm grains, cut to 0.6 m) the median grain moved by 0.003 d and the mean surface
+    over the part both share fell by 0.07 d, most of it in a slump at the new wall. The depth is
+    not cut: erasing the grains below a cut left the rest up to a diameter above the new floor,
+    and that bed (cut to 0.12 m deep) fell by 1.3 d."""
+    if not 0 < length < parent["length_m"]:
+        raise ValueError(f"cannot cut a {parent['length_m']} m long bed to {length} m")
+    for i in parent["walls"]:
+        O.bodies.erase(i)
+    doomed = [b.id for b in grains(O) if b.state.pos[0] + b.shape.radius > length]
+    for i in doomed:
+        O.bodies.erase(i)
+    depth = parent["depth_m"]
+    walls = add_box_walls(O, parent["steel_mat"], box_walls(mat, length, depth), materials.thickness(mat))
+    info = dict(cut_from_length_m=parent["length_m"], parent_key=parent["key"], cut_off=len(doomed),
+                grain_mat=parent["grain_mat"], steel_mat=parent["steel_mat"], walls=walls)
+    info.update(_resettle(O, mat, length, depth, parent["grains"] - len(doomed), log))
+    log(f"bed: cut from {parent['length_m']} to {length} m long, {len(doomed)} grains "
+        f"erased; {info['grains']} grains settled again in {info['settle_time_s']:.2f} s simulated; surface "
+        f"{info['surface_m'] * 1e3:.1f} mm, bulk density {info['bulk_density_kg_m3']:.0f} kg/m3")
     return info
