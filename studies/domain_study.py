@@ -87,11 +87,26 @@ def boundary_effects(tables):
         raise validate.InputError("--pool: the tables hold fewer than 3 bed sizes; a length and a depth effect need 3")
     y = rows.mean_draft_N_600_800.to_numpy()
     coef, se, resid_sd = least_squares(np.column_stack([np.ones(len(rows)), rows.length_m, rows.depth_m]), y)
-    fit = dict(residual_sd_N=resid_sd, mean_draft_N=float(y.mean()), beds=beds)
+    fit = dict(residual_sd_N=resid_sd, mean_draft_N=float(y.mean()), beds=beds, one_size_steps=one_size_steps(rows))
     for i, name in ((1, "length"), (2, "depth")):
         step = 0.25 * rows[f"{name}_m"].min() / y.mean()  # relative change per 25 % of the smallest bed's size
         fit[f"change_per_25pc_{name}"], fit[f"change_per_25pc_{name}_se"] = coef[i] * step, se[i] * step
     return fit
+
+
+def one_size_steps(rows):
+    """Return {"LxD -> L'xD'": (change, standard error, 95 % half width)} of the mean draft over
+    600-800 mm between every two beds of the rows that differ in length only or in depth only
+    (unpaired: postproc.stats.ratio_interval; fills that share grains count as independent, which
+    overstates the error of their difference)."""
+    groups = {k: g.mean_draft_N_600_800.to_numpy() for k, g in rows.groupby(["length_m", "depth_m"])}
+    steps = {}
+    for (L, D), a in groups.items():
+        for (L2, D2), b in groups.items():
+            if (L2 > L and D2 == D) or (D2 > D and L2 == L):
+                ratio, se, half = ratio_interval(a, b)
+                steps[f"{L}x{D} -> {L2}x{D2}"] = (ratio - 1, se, half)
+    return steps
 
 
 def main(argv=None):
@@ -116,6 +131,8 @@ def main(argv=None):
               f"{fit['change_per_25pc_length']:+.1%} +- {fit['change_per_25pc_length_se']:.1%}, +25 % depth "
               f"{fit['change_per_25pc_depth']:+.1%} +- {fit['change_per_25pc_depth_se']:.1%} (standard errors; "
               f"residual sd {fit['residual_sd_N']:.1f} N)")
+        for step, (change, se, half) in fit["one_size_steps"].items():
+            print(f"  {step} m: {change:+.1%} +- {se:.1%} (95 % +- {half:.1%})")
         return 0
     if args.paired and set(args.larger) - set(CUT):
         raise validate.InputError(f"--paired: a bed is cut to length only; --larger must be among {', '.join(CUT)}")

@@ -99,6 +99,9 @@ def test_domain_pool_fits_length_and_depth_from_stored_tables(tmp_path):
     assert math.isclose(fit["change_per_25pc_length"], 0.25 * 1.7 * 20.0 / mean, rel_tol=1e-9)
     assert abs(fit["change_per_25pc_depth"]) < 1e-9
     assert math.isclose(fit["residual_sd_N"], math.sqrt(8 * 0.25 / 5), rel_tol=1e-9)
+    # beds that differ in one size only: here in depth only, and the draft does not depend on it
+    assert set(fit["one_size_steps"]) == {"1.7x0.375 -> 1.7x0.45", "2.125x0.46875 -> 2.125x0.5625"}
+    assert all(abs(change) < 1e-12 for change, se, half in fit["one_size_steps"].values())
     for bad in ([tmp_path / "a.csv", tmp_path / "c.csv"], [tmp_path / "a.csv", tmp_path / "missing.csv"]):
         with pytest.raises(InputError, match="--pool"):
             boundary_effects(bad)
