@@ -47,8 +47,9 @@ def ratio_of_means(a, b):
 
 
 def least_squares(x, y):
-    """Return (coefficients, their standard errors, residual sd) of the ordinary least-squares fit
-    y = x @ coefficients (x: one row per sample; give it a column of ones for an intercept)."""
+    """Return (coefficients, their covariance matrix, residual sd) of the ordinary least-squares
+    fit y = x @ coefficients (x: one row per sample; give it a column of ones for an intercept);
+    the standard errors are the square roots of the covariance's diagonal."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     coef, *_ = np.linalg.lstsq(x, y, rcond=None)
     dof = len(y) - x.shape[1]
@@ -56,4 +57,4 @@ def least_squares(x, y):
         raise ValueError(f"least_squares: {len(y)} samples for {x.shape[1]} coefficients leave no residual")
     resid = y - x @ coef
     s2 = float(resid @ resid) / dof
-    return coef, np.sqrt(s2 * np.diag(np.linalg.inv(x.T @ x))), math.sqrt(s2)
+    return coef, s2 * np.linalg.inv(x.T @ x), math.sqrt(s2)

@@ -86,11 +86,14 @@ def boundary_effects(tables):
     if len(beds) < 3:
         raise validate.InputError("--pool: the tables hold fewer than 3 bed sizes; a length and a depth effect need 3")
     y = rows.mean_draft_N_600_800.to_numpy()
-    coef, se, resid_sd = least_squares(np.column_stack([np.ones(len(rows)), rows.length_m, rows.depth_m]), y)
+    coef, cov, resid_sd = least_squares(np.column_stack([np.ones(len(rows)), rows.length_m, rows.depth_m]), y)
     fit = dict(residual_sd_N=resid_sd, mean_draft_N=float(y.mean()), beds=beds, one_size_steps=one_size_steps(rows))
-    for i, name in ((1, "length"), (2, "depth")):
-        step = 0.25 * rows[f"{name}_m"].min() / y.mean()  # relative change per 25 % of the smallest bed's size
-        fit[f"change_per_25pc_{name}"], fit[f"change_per_25pc_{name}_se"] = coef[i] * step, se[i] * step
+    # relative change per 25 % of the smallest bed's length, depth and both (the criterion's larger bed)
+    steps = {"length": np.array([0, 1, 0]), "depth": np.array([0, 0, 1]), "both": np.array([0, 1, 1])}
+    scale = np.array([0, 0.25 * rows.length_m.min(), 0.25 * rows.depth_m.min()]) / y.mean()
+    for name, pick in steps.items():
+        w = pick * scale
+        fit[f"change_per_25pc_{name}"], fit[f"change_per_25pc_{name}_se"] = float(w @ coef), float(np.sqrt(w @ cov @ w))
     return fit
 
 
@@ -129,7 +132,8 @@ def main(argv=None):
         records.write_json(out / "domain-pooled.json", dict(tables=[Path(t).name for t in args.pool], **fit))
         print(f"{sum(map(len, fit['beds'].values()))} fills on {len(fit['beds'])} beds: +25 % length "
               f"{fit['change_per_25pc_length']:+.1%} +- {fit['change_per_25pc_length_se']:.1%}, +25 % depth "
-              f"{fit['change_per_25pc_depth']:+.1%} +- {fit['change_per_25pc_depth_se']:.1%} (standard errors; "
+              f"{fit['change_per_25pc_depth']:+.1%} +- {fit['change_per_25pc_depth_se']:.1%}, both "
+              f"{fit['change_per_25pc_both']:+.1%} +- {fit['change_per_25pc_both_se']:.1%} (standard errors; "
               f"residual sd {fit['residual_sd_N']:.1f} N)")
         for step, (change, se, half) in fit["one_size_steps"].items():
             print(f"  {step} m: {change:+.1%} +- {se:.1%} (95 % +- {half:.1%})")

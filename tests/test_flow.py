@@ -78,7 +78,8 @@ def test_least_squares_recovers_a_plane_and_its_scatter():
     rng = np.random.default_rng(3)
     L, D = rng.uniform(1.5, 2.2, 400), rng.uniform(0.3, 0.6, 400)
     y = 60.0 + 10.0 * L - 20.0 * D + rng.normal(0, 2.0, 400)
-    coef, se, sd = least_squares(np.column_stack([np.ones(400), L, D]), y)
+    coef, cov, sd = least_squares(np.column_stack([np.ones(400), L, D]), y)
+    se = np.sqrt(np.diag(cov))
     assert np.all(np.abs(coef - [60.0, 10.0, -20.0]) < 3 * se)   # within 3 standard errors
     assert abs(sd - 2.0) < 0.2                                  # 400 samples: sd known to 3.5 %
 
@@ -98,6 +99,10 @@ def test_domain_pool_fits_length_and_depth_from_stored_tables(tmp_path):
     mean = np.mean([r["mean_draft_N_600_800"] for r in rows])
     assert math.isclose(fit["change_per_25pc_length"], 0.25 * 1.7 * 20.0 / mean, rel_tol=1e-9)
     assert abs(fit["change_per_25pc_depth"]) < 1e-9
+    # the criterion's bed, 25 % longer and deeper: the sum, its error from the fit's covariance
+    assert math.isclose(fit["change_per_25pc_both"], fit["change_per_25pc_length"] + fit["change_per_25pc_depth"])
+    assert abs(fit["change_per_25pc_length_se"] - fit["change_per_25pc_depth_se"]) < fit["change_per_25pc_both_se"] \
+        < fit["change_per_25pc_length_se"] + fit["change_per_25pc_depth_se"]
     assert math.isclose(fit["residual_sd_N"], math.sqrt(8 * 0.25 / 5), rel_tol=1e-9)
     # beds that differ in one size only: here in depth only, and the draft does not depend on it
     assert set(fit["one_size_steps"]) == {"1.7x0.375 -> 1.7x0.45", "2.125x0.46875 -> 2.125x0.5625"}
