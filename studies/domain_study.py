@@ -15,7 +15,8 @@ confidence interval (Student's t at Welch's degrees of freedom, postproc/stats.p
 criterion (the message also says when it lies outside). --paired (domain-long only) compares each
 larger bed with the default fill on that very bed cut to the default's length (preset
 default-cut-long, packing.cut_bed): the two fills of a seed then share their grains and differ by
-the end wall, and the error is that of the paired differences. Each row also gives the bed's packing fraction
+the end wall, and the error is that of the paired differences (README "Domain size": the pairs
+did not correlate, and the cut bed's tooth cut 0.7 mm deeper on average). Each row also gives the bed's packing fraction
 25-125 mm below its surface along the drag path (the layer the tooth cuts) and the tooth's depth
 below that surface at 700 mm of drag, both from the records of the bed before the drag, to tell
 bed preparation from boundaries, and how near the disturbed zone at the end (PDR >= 0.1) comes

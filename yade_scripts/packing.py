@@ -267,9 +267,10 @@ def cut_bed(O, mat, length, parent, log=print):
     then holds the longer one's grains, so that a fill on each differs by the end wall and not by
     the packing (a paired domain check: studies/domain_study.py --paired). On the test bed (0.8 x
     0.16 m of 20 mm grains, cut to 0.6 m) the median grain moved by 0.003 d and the mean surface
-    over the part both share fell by 0.07 d, most of it in a slump at the new wall. The depth is
-    not cut: erasing the grains below a cut left the rest up to a diameter above the new floor,
-    and that bed (cut to 0.12 m deep) fell by 1.3 d."""
+    over the part both share fell by 0.07 d, most of it in a slump at the new wall; on the default
+    beds cut from domain-long's the whole bed's mean surface fell by 0.2-2.1 mm, and a tooth placed
+    against that mean cuts as much deeper. The depth is not cut: erasing the grains below a cut
+    left the rest up to a diameter above the new floor, and that bed (cut to 0.12 m deep) fell by 1.3 d."""
     if not 0 < length < parent["length_m"]:
         raise ValueError(f"cannot cut a {parent['length_m']} m long bed to {length} m")
     for i in parent["walls"]:
