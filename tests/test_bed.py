@@ -1,4 +1,4 @@
-"""The bed: rained deeper than asked, struck off flat at its depth, settled (yade_scripts/packing.py)."""
+"""The bed: rained deeper than asked, struck off flat at its depth, settled; or cut to length from a longer one (yade_scripts/packing.py)."""
 import math
 
 import pytest
