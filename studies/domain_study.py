@@ -83,12 +83,13 @@ def boundary_effects(tables):
     speeds = {json.loads(Path(t).with_suffix(".json").read_text())["speed_mm_s"] for t in tables}
     if len(speeds) > 1:
         raise validate.InputError(f"--pool: the tables were dragged at different speeds {sorted(speeds, key=str)}; pool one speed")
-    beds = {f"{L}x{D}": sorted(g.mean_draft_N_600_800.tolist()) for (L, D), g in rows.groupby(["length_m", "depth_m"])}
+    groups = {k: g.mean_draft_N_600_800.to_numpy() for k, g in rows.groupby(["length_m", "depth_m"])}
+    beds = {f"{L}x{D}": sorted(v.tolist()) for (L, D), v in groups.items()}
     if len(beds) < 3:
         raise validate.InputError("--pool: the tables hold fewer than 3 bed sizes; a length and a depth effect need 3")
     y = rows.mean_draft_N_600_800.to_numpy()
     coef, cov, resid_sd = least_squares(np.column_stack([np.ones(len(rows)), rows.length_m, rows.depth_m]), y)
-    fit = dict(residual_sd_N=resid_sd, mean_draft_N=float(y.mean()), beds=beds, one_size_steps=one_size_steps(rows))
+    fit = dict(residual_sd_N=resid_sd, mean_draft_N=float(y.mean()), beds=beds, one_size_steps=one_size_steps(groups))
     # relative change per 25 % of the smallest bed's length, depth and both (the criterion's larger bed)
     steps = {"length": np.array([0, 1, 0]), "depth": np.array([0, 0, 1]), "both": np.array([0, 1, 1])}
     scale = np.array([0, 0.25 * rows.length_m.min(), 0.25 * rows.depth_m.min()]) / y.mean()
@@ -98,12 +99,11 @@ def boundary_effects(tables):
     return fit
 
 
-def one_size_steps(rows):
+def one_size_steps(groups):
     """Return {"LxD -> L'xD'": (change, standard error, 95 % half width)} of the mean draft over
-    600-800 mm between every two beds of the rows that differ in length only or in depth only
-    (unpaired: postproc.stats.ratio_interval; fills that share grains count as independent, which
-    overstates the error of their difference)."""
-    groups = {k: g.mean_draft_N_600_800.to_numpy() for k, g in rows.groupby(["length_m", "depth_m"])}
+    600-800 mm between every two beds of {(length, depth): drafts} that differ in length only or in
+    depth only (unpaired: postproc.stats.ratio_interval; fills that share grains count as
+    independent, which overstates the error of their difference)."""
     steps = {}
     for (L, D), a in groups.items():
         for (L2, D2), b in groups.items():

@@ -199,10 +199,10 @@ def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True, cut_f
     info_path = path.with_suffix(".json")
     if not (cache and path.exists() and info_path.exists()):
         if cut_from is None:
-            info = _settle_bed(O, mat, length, depth, overfill, seed, key, log)
+            info = _settle_bed(O, mat, length, depth, overfill, seed, log)
         else:
             info = cut_bed(O, mat, length, make_bed(O, mat, cut_from, depth, overfill, seed, log, cache), log)
-            info.update(key=key, overfill_m=overfill, seed=seed)
+        info["key"] = key
         CACHE_DIR.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".tmp-{os.getpid()}-" + path.name)  # two fills may make one bed at once
         O.save(str(tmp))
@@ -217,8 +217,8 @@ def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True, cut_f
     return info
 
 
-def _settle_bed(O, mat, length, depth, overfill, seed, key, log):
-    """Rain and settle the bed; return its info dict."""
+def _settle_bed(O, mat, length, depth, overfill, seed, log):
+    """Rain and settle the bed; return its info dict (without the cache key)."""
     O.reset()
     grain_id, steel_id = materials.add_to_scene(O, mat)
     t = materials.thickness(mat)
@@ -233,8 +233,7 @@ def _settle_bed(O, mat, length, depth, overfill, seed, key, log):
         raise RuntimeError(f"rained bed too low to strike off at {depth:.3f} m: a column tops out at {lowest:.3f} m "
                            f"(raise bed.overfill_m, now {overfill})")
     struck = strike_off(O, depth)
-    info = dict(key=key, struck_off=struck, overfill_m=overfill, seed=seed, grain_mat=grain_id, steel_mat=steel_id,
-                walls=walls)
+    info = dict(struck_off=struck, overfill_m=overfill, seed=seed, grain_mat=grain_id, steel_mat=steel_id, walls=walls)
     info.update(_resettle(O, mat, length, depth, n - struck, log))
     log(f"bed: {info['grains']} grains ({struck} struck off) settled in {info['settle_time_s']:.2f} s simulated "
         f"(unbalanced {info['settle_unbalanced']:.3g}, ke ratio {info['settle_ke_ratio']:.2g}); surface "
@@ -261,7 +260,7 @@ def _resettle(O, mat, length, depth, n, log):
 
 def cut_bed(O, mat, length, parent, log=print):
     """Cut the settled bed in the scene (info dict `parent`, as make_bed returns) to `length` (m)
-    and settle it again; return the new bed's info dict.
+    and settle it again; return the new bed's info dict (without the cache key).
 
     Grains reaching past x = length are erased and the end wall is rebuilt there. The shorter bed
     then holds the longer one's grains, so that a fill on each differs by the end wall and not by
@@ -281,7 +280,7 @@ def cut_bed(O, mat, length, parent, log=print):
     depth = parent["depth_m"]
     walls = add_box_walls(O, parent["steel_mat"], box_walls(mat, length, depth), materials.thickness(mat))
     info = dict(cut_from_length_m=parent["length_m"], parent_key=parent["key"], cut_off=len(doomed),
-                grain_mat=parent["grain_mat"], steel_mat=parent["steel_mat"], walls=walls)
+                **{k: parent[k] for k in ("overfill_m", "seed", "grain_mat", "steel_mat")}, walls=walls)
     info.update(_resettle(O, mat, length, depth, parent["grains"] - len(doomed), log))
     log(f"bed: cut from {parent['length_m']} to {length} m long, {len(doomed)} grains "
         f"erased; {info['grains']} grains settled again in {info['settle_time_s']:.2f} s simulated; surface "
