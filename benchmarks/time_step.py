@@ -1,13 +1,18 @@
 """Time step against accuracy and stability (benchmark, not a test): runs a preset at several
-time-step safety factors and seeds, and charts the windowed mean draft and wall time.
+time-step safety factors and seeds, and charts the windowed mean draft and its change against
+the cost.
 
   /usr/bin/python3 benchmarks/time_step.py [--safety 0.4 0.6 0.8 1.0 1.4 2.0] [--seeds 1 2 3]
+  /usr/bin/python3 benchmarks/time_step.py --preset default --safety 0.6 0.8 1.0 --seeds 1 2 3 4 5
 
-dt = safety x sqrt(m_min / k), k = kn_max (1 + 2 ks/kn (1 + alphaKr)) (packing.stable_dt). A run
-that goes unstable stops itself (yade_scripts/recorders.stable) and is listed as such, with
-where it stopped. Writes time_step-<preset>.csv and .png to --out; complete runs are reused.
+dt = safety x sqrt(m_min / k), k = kn_max (1 + 2 ks/kn (1 + alphaKr)) (packing.stable_dt). The
+change of the mean draft and the final fill against the reference safety (default: the smallest)
+is postproc.stats.ratio_interval's, unpaired: two fills on the same grains scatter as much as two
+seeds (README "Domain size"). A run that goes unstable stops itself (yade_scripts/recorders.stable)
+and is listed as such, with where it stopped. Fills run two at a time in the studies' fill store
+(studies/batch.py), so their wall times are taken side by side. --material runs another material
+and names the files after it. Writes time_step-<preset>[-<material>].csv, -summary.csv and .png to --out.
 """
-import argparse
 import concurrent.futures as cf
 import subprocess
 import sys
@@ -21,55 +26,88 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from postproc.records import IncompleteRecord, load_fill, windowed_mean  # noqa: E402
+from postproc.records import load_fill, windowed_mean  # noqa: E402
+from postproc.stats import ratio_interval  # noqa: E402
+from studies import batch  # noqa: E402
+from yade_scripts import validate  # noqa: E402
 
 
-def run(preset, safety, seed, out):
-    """Return one result row; runs the fill unless its record is complete."""
-    folder = out / f"{preset}-dt{safety:g}-s{seed}"
+def run(job, runs):
+    """Return one result row of a fill job (studies/batch.py), running the fill unless its record is complete."""
+    row = dict(safety=job["dt_safety"], seed=job["seed"])
     try:
-        load_fill(folder)
-    except IncompleteRecord:
-        res = subprocess.run(["/usr/bin/python3", str(ROOT / "studies/fill.py"), "--preset", preset, "--dt-safety",
-                              str(safety), "--seed", str(seed), "--out", str(folder), "--force", "--no-figures"],
-                             capture_output=True, text=True)
-        if res.returncode != 0:
-            why = (res.stderr.strip().splitlines() or ["?"])[-1]
-            return dict(safety=safety, seed=seed, stable=False, note=why[:160])
+        (folder,) = batch.store({0: job}, runs).values()
+    except subprocess.CalledProcessError:
+        log = (Path(runs) / batch.run_name(**job)).with_suffix(".log")
+        why = [line for line in log.read_text().splitlines() if line.strip()] or ["?"]
+        return dict(row, stable=False, note=why[-1][:160])
     meta, force = load_fill(folder)
     lo, hi = meta["summary"]["window_mm"]
-    return dict(safety=safety, seed=seed, stable=True, dt_s=meta["dt_s"], steps=meta["steps"], wall_s=meta["wall_s"],
-                draft_N=windowed_mean(force, "draft_N", lo, hi), window_mm=f"{lo:g}-{hi:g}", note="")
+    return dict(row, stable=True, dt_s=meta["dt_s"], steps=meta["steps"], wall_s=meta["wall_s"],
+                draft_N=windowed_mean(force, "draft_N", lo, hi), fill_mass_kg=meta["summary"]["fill_mass_kg"],
+                window_mm=f"{lo:g}-{hi:g}", run=folder.name, note="")
+
+
+def summary(df, reference):
+    """Return one row per safety: seeds, mean draft and fill, and their change (%) against `reference`
+    with the standard error and the 95 % half width; steps and wall time relative to it."""
+    ok = df[df.stable]
+    ref = ok[ok.safety == reference]
+    rows = []
+    for x, g in ok.groupby("safety"):
+        row = dict(safety=x, seeds=len(g), unstable=int((~df.stable & (df.safety == x)).sum()),
+                   draft_N=g.draft_N.mean(), draft_sd_N=g.draft_N.std())
+        for col, name in (("draft_N", "draft"), ("fill_mass_kg", "fill")):
+            r, se, half = ratio_interval(ref[col], g[col])
+            row.update({f"{name}_change_pct": 100 * (r - 1), f"{name}_se_pct": 100 * se, f"{name}_95_pct": 100 * half})
+        row.update(steps_ratio=g.steps.mean() / ref.steps.mean(), wall_ratio=g.wall_s.mean() / ref.wall_s.mean(),
+                   wall_s=g.wall_s.mean())
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--safety", type=float, nargs="+", default=[0.4, 0.6, 0.8, 1.0, 1.4, 2.0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--preset", default="quick")
-    ap.add_argument("--out", default=str(ROOT / "runs" / "time_step"))
+    ap.add_argument("--material", help="material file (default: the preset's)")
+    ap.add_argument("--reference", type=float, help="safety the changes are taken against (default: the smallest)")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"), help="folder of the tables and chart")
+    ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with the studies)")
     args = ap.parse_args()
+    reference = min(args.safety) if args.reference is None else args.reference
+    validate.choice("--reference", reference, args.safety)
+    jobs = [dict(preset=args.preset, material=args.material, seed=s, dt_safety=x)
+            for x in args.safety for s in args.seeds]
+    with cf.ThreadPoolExecutor(2) as pool:  # each batch.store call runs one fill: two at a time
+        df = pd.DataFrame(pool.map(lambda job: run(job, args.runs), jobs))
+    name = f"time_step-{args.preset}" + (f"-{Path(args.material).stem}" if args.material else "")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    with cf.ThreadPoolExecutor(2) as pool:
-        rows = list(pool.map(lambda a: run(args.preset, *a, out), [(x, s) for x in args.safety for s in args.seeds]))
-    df = pd.DataFrame(rows)
-    df.to_csv(out / f"time_step-{args.preset}.csv", index=False)
-    print(df.to_string(index=False))
-    ok = df[df.stable]
-    g = ok.groupby("safety").agg(draft=("draft_N", "mean"), sd=("draft_N", "std"), wall=("wall_s", "mean"), n=("seed", "size"))
-    print(g.round(3).to_string())
+    df.to_csv(out / f"{name}.csv", index=False)
+    print(df.drop(columns=["run"], errors="ignore").to_string(index=False))
+    g = summary(df, reference)
+    g.to_csv(out / f"{name}-summary.csv", index=False)
+    print(f"change against safety {reference:g} (se: standard error; 95: half width of the 95 % interval)")
+    print(g.round(3).to_string(index=False))
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
-    a1.errorbar(g.index, g.draft, yerr=g.sd, fmt="o-", capsize=3)
+    a1.errorbar(g.safety, g.draft_change_pct, yerr=g.draft_95_pct.fillna(0), fmt="o-", capsize=3, label="draft")
+    a1.errorbar(g.safety + 0.01, g.fill_change_pct, yerr=g.fill_95_pct.fillna(0), fmt="s--", capsize=3, label="fill")
+    a1.axhline(0, color="k", lw=0.8)
     for x in df[~df.stable].safety.unique():
         a1.axvline(x, color="r", ls=":", lw=1)
-    a1.set(xlabel="time step safety factor", ylabel="mean draft (N, 200 mm width)",
-           title=f"{args.preset}: draft vs time step (red: a seed went unstable)")
-    a2.plot(g.index, g.wall, "o-")
-    a2.set(xlabel="time step safety factor", ylabel="wall time per run (s)", title="cost")
+    a1.set(xlabel="time step safety factor", ylabel=f"change against safety {reference:g} (%, 95 % interval)",
+           title=f"{name}: accuracy (red: a seed went unstable)")
+    a1.legend()
+    a2.plot(g.wall_s, g.draft_change_pct, "o-")
+    for _, r in g.iterrows():
+        a2.annotate(f"{r.safety:g}", (r.wall_s, r.draft_change_pct), textcoords="offset points", xytext=(4, 4))
+    a2.set(xlabel="wall time per fill (s, two fills side by side)", ylabel="draft change (%)",
+           title="speed against accuracy (labels: safety)")
     for a in (a1, a2):
         a.grid(alpha=0.3)
-    fig.savefig(out / f"time_step-{args.preset}.png", dpi=120, bbox_inches="tight")
+    fig.savefig(out / f"{name}.png", dpi=120, bbox_inches="tight")
 
 
 if __name__ == "__main__":

@@ -35,30 +35,34 @@ def parameters_key(parameters):
     return hashlib.sha256(json.dumps(p, sort_keys=True).encode()).hexdigest()[:10]
 
 
-def _overrides(seed, distance_mm, speed_mm_s):
-    """Return fill.load_config's overrides of a seed and, if given, a drag distance and speed."""
+def _overrides(seed, distance_mm, speed_mm_s, dt_safety):
+    """Return fill.load_config's overrides of a seed and, if given, a drag distance, speed and time-step safety."""
     run = {} if distance_mm is None else {"distance_m": distance_mm / 1e3}
+    if dt_safety is not None:
+        run["dt_safety"] = dt_safety
     return {"bed": {"seed": seed}, "run": run,
             "motion": {} if speed_mm_s is None else {"speed_m_s": speed_mm_s / 1e3}}
 
 
-def run_name(preset, material=None, seed=1, distance_mm=None, speed_mm_s=None):
+def run_name(preset, material=None, seed=1, distance_mm=None, speed_mm_s=None, dt_safety=None):
     """Return the folder name of a fill (material: a file, default the preset's):
     <material name>-s<seed>-<parameters_key>."""
     from yade_scripts.fill import load_config
-    cfg = load_config(preset, None if material is None else str(material), _overrides(seed, distance_mm, speed_mm_s))
+    cfg = load_config(preset, None if material is None else str(material),
+                      _overrides(seed, distance_mm, speed_mm_s, dt_safety))
     return f"{cfg['material']['name']}-s{seed}-{parameters_key(cfg)}"
 
 
-def fill_args(preset, material=None, seed=1, distance_mm=None, speed_mm_s=None):
+def fill_args(preset, material=None, seed=1, distance_mm=None, speed_mm_s=None, dt_safety=None):
     """Return the fill.py arguments of that fill (no figures: the studies draw their own)."""
     args = ["--preset", preset, "--seed", seed, "--no-figures"] + ([] if material is None else ["--material", material])
-    return args + ([] if distance_mm is None else ["--distance", distance_mm]) + \
-        ([] if speed_mm_s is None else ["--speed", speed_mm_s])
+    for flag, val in (("--distance", distance_mm), ("--speed", speed_mm_s), ("--dt-safety", dt_safety)):
+        args += [] if val is None else [flag, val]
+    return args
 
 
 def store(jobs, runs=FILLS):
-    """Run the fills of {label: dict(preset, material, seed, distance_mm, speed_mm_s)} in the
+    """Run the fills of {label: dict(preset, material, seed, distance_mm, speed_mm_s, dt_safety)} in the
     store `runs`; return {label: run folder}."""
     folders = {k: Path(runs) / run_name(**job) for k, job in jobs.items()}
     fills({folders[k]: fill_args(**job) for k, job in jobs.items()})

@@ -62,3 +62,16 @@ def test_fill_store_names_are_keyed_by_the_scene_not_the_preset_name():
     stiffer["material"]["contact"]["kn_N_m"] *= 1.01
     assert batch.parameters_key(stiffer) != batch.parameters_key(cfg)
     assert batch.run_name("domain-large", mat, 3) != batch.run_name("default", mat, 3)
+
+
+def test_fill_store_names_and_arguments_carry_the_time_step():
+    """studies/batch: a fill at the preset's own time-step safety is the preset's fill (the
+    time-step benchmark's fills are the studies' fills); another safety is another fill, and
+    fill.py is told it."""
+    from studies import batch
+    own = fill.load_config("default")["run"]["dt_safety"]
+    assert batch.run_name("default", seed=2, dt_safety=own) == batch.run_name("default", seed=2)
+    assert batch.run_name("default", seed=2, dt_safety=own + 0.1) != batch.run_name("default", seed=2)
+    args = batch.fill_args("default", seed=2, dt_safety=own + 0.1)
+    assert args[args.index("--dt-safety") + 1] == own + 0.1
+    assert "--dt-safety" not in batch.fill_args("default", seed=2)
