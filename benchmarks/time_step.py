@@ -43,14 +43,15 @@ def run(job, runs):
         return dict(row, stable=False, note=why[-1][:160])
     meta, force = load_fill(folder)
     lo, hi = meta["summary"]["window_mm"]
-    return dict(row, stable=True, dt_s=meta["dt_s"], steps=meta["steps"], wall_s=meta["wall_s"],
-                draft_N=windowed_mean(force, "draft_N", lo, hi), fill_mass_kg=meta["summary"]["fill_mass_kg"],
-                window_mm=f"{lo:g}-{hi:g}", run=folder.name, note="")
+    drag = force.iloc[[0, -1]]  # from the first sample on: the bed's steps and time (if it was made) are not the drag's
+    return dict(row, stable=True, dt_s=meta["dt_s"], drag_steps=int(drag.steps.diff().iloc[1]),
+                drag_wall_s=float(drag.wall_s.diff().iloc[1]), draft_N=windowed_mean(force, "draft_N", lo, hi),
+                fill_mass_kg=meta["summary"]["fill_mass_kg"], window_mm=f"{lo:g}-{hi:g}", run=folder.name, note="")
 
 
 def summary(df, reference):
     """Return one row per safety: seeds, mean draft and fill, and their change (%) against `reference`
-    with the standard error and the 95 % half width; steps and wall time relative to it."""
+    with the standard error and the 95 % half width; the drag's steps and wall time relative to it."""
     ok = df[df.stable]
     ref = ok[ok.safety == reference]
     rows = []
@@ -60,8 +61,8 @@ def summary(df, reference):
         for col, name in (("draft_N", "draft"), ("fill_mass_kg", "fill")):
             r, se, half = ratio_interval(ref[col], g[col])
             row.update({f"{name}_change_pct": 100 * (r - 1), f"{name}_se_pct": 100 * se, f"{name}_95_pct": 100 * half})
-        row.update(steps_ratio=g.steps.mean() / ref.steps.mean(), wall_ratio=g.wall_s.mean() / ref.wall_s.mean(),
-                   wall_s=g.wall_s.mean())
+        row.update(steps_ratio=g.drag_steps.mean() / ref.drag_steps.mean(), drag_wall_s=g.drag_wall_s.mean(),
+                   wall_ratio=g.drag_wall_s.mean() / ref.drag_wall_s.mean())
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -100,11 +101,11 @@ def main():
     a1.set(xlabel="time step safety factor", ylabel=f"change against safety {reference:g} (%, 95 % interval)",
            title=f"{name}: accuracy (red: a seed went unstable)")
     a1.legend()
-    a2.plot(g.wall_s, g.draft_change_pct, "o-")
+    a2.errorbar(g.drag_wall_s, g.draft_change_pct, yerr=g.draft_95_pct.fillna(0), fmt="o-", capsize=3)
     for _, r in g.iterrows():
-        a2.annotate(f"{r.safety:g}", (r.wall_s, r.draft_change_pct), textcoords="offset points", xytext=(4, 4))
-    a2.set(xlabel="wall time per fill (s, two fills side by side)", ylabel="draft change (%)",
-           title="speed against accuracy (labels: safety)")
+        a2.annotate(f"{r.safety:g}", (r.drag_wall_s, r.draft_change_pct), textcoords="offset points", xytext=(4, 4))
+    a2.set(xlabel="wall time of the drag per fill (s, two fills side by side)",
+           ylabel="draft change (%, 95 % interval)", title="speed against accuracy (labels: safety)")
     for a in (a1, a2):
         a.grid(alpha=0.3)
     fig.savefig(out / f"{name}.png", dpi=120, bbox_inches="tight")
