@@ -14,6 +14,7 @@ and is listed as such, with where it stopped. Fills run two at a time in the stu
 and names the files after it. Writes time_step-<preset>[-<material>].csv, -summary.csv and .png to --out.
 """
 import concurrent.futures as cf
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -51,7 +52,8 @@ def run(job, runs):
 
 def summary(df, reference):
     """Return one row per safety: seeds, mean draft and fill, and their change (%) against `reference`
-    with the standard error and the 95 % half width; the drag's steps and wall time relative to it."""
+    with the standard error and the 95 % half width (none for the reference itself); the drag's
+    steps and wall time relative to it."""
     ok = df[df.stable]
     ref = ok[ok.safety == reference]
     rows = []
@@ -59,7 +61,7 @@ def summary(df, reference):
         row = dict(safety=x, seeds=len(g), unstable=int((~df.stable & (df.safety == x)).sum()),
                    draft_N=g.draft_N.mean(), draft_sd_N=g.draft_N.std())
         for col, name in (("draft_N", "draft"), ("fill_mass_kg", "fill")):
-            r, se, half = ratio_interval(ref[col], g[col])
+            r, se, half = ratio_interval(ref[col], g[col]) if x != reference else (1.0, math.nan, math.nan)
             row.update({f"{name}_change_pct": 100 * (r - 1), f"{name}_se_pct": 100 * se, f"{name}_95_pct": 100 * half})
         row.update(steps_ratio=g.drag_steps.mean() / ref.drag_steps.mean(), drag_wall_s=g.drag_wall_s.mean(),
                    wall_ratio=g.drag_wall_s.mean() / ref.drag_wall_s.mean())
