@@ -31,7 +31,8 @@ def main():
     bed = cfg["bed"]
     info = packing.make_bed(O, cfg["material"], bed["length_m"], bed["depth_m"], bed["overfill_m"], bed["seed"],
                             log=lambda *a: None)
-    O.dt = packing.stable_dt(cfg["material"], cfg["run"]["dt_safety"])  # the fill's step: collision detection runs as often
+    # the fill's own step: the collider's work per step grows with it
+    O.dt = packing.stable_dt(cfg["material"], cfg["run"]["dt_safety"])
     O.run(100, True)
     t0 = time.time()
     O.run(args.bare_steps, True)
