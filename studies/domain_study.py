@@ -121,6 +121,8 @@ def main(argv=None):
     ap.add_argument("--paired", action="store_true", help="compare each larger bed with the default fill on "
                     "that bed cut to the default's length (domain-long only)")
     ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the presets')")
+    ap.add_argument("--dt-safety", type=float, help="time-step safety factor (default: the preset's; the fills "
+                                                     "stored before the twelfth session: 0.6)")
     ap.add_argument("--out", default=str(ROOT / "runs" / "domain-study"), help="folder of the summary")
     ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with other studies)")
     ap.add_argument("--pool", nargs="+", metavar="CSV", help="run no fill: fit the draft on bed length and depth "
@@ -144,7 +146,8 @@ def main(argv=None):
     small = {big: CUT[big] if args.paired else "default" for big in args.larger}
     presets = list(dict.fromkeys(small.values())) + args.larger
     cases = [(p, s) for p in reversed(presets) for s in args.seeds]
-    folders = batch.store({(p, s): dict(preset=p, material=MATERIAL, seed=s, speed_mm_s=args.speed)
+    folders = batch.store({(p, s): dict(preset=p, material=MATERIAL, seed=s, speed_mm_s=args.speed,
+                                        dt_safety=args.dt_safety)
                            for p, s in cases}, runs)
     out.mkdir(parents=True, exist_ok=True)
     rows = [row(p, folders[p, s]) for p, s in cases]
@@ -170,7 +173,8 @@ def main(argv=None):
                  ", outside it at 95 % confidence" if abs(change) - half >= CRITERION else
                  ", not resolved by these seeds"))
     records.write_json(out / "domain-size.json", dict(
-        window_mm=WINDOW_MM, seeds=args.seeds, speed_mm_s=args.speed, criterion=CRITERION, paired=args.paired,
+        window_mm=WINDOW_MM, seeds=args.seeds, speed_mm_s=args.speed, dt_safety=args.dt_safety, criterion=CRITERION,
+        paired=args.paired,
         mean_draft_N={p: float(draft[p].mean()) for p in presets},
         seed_sd_draft_N={p: float(v.std(ddof=1)) if len(v) > 1 else math.nan for p, v in draft.items()},
         larger=verdicts))
