@@ -44,9 +44,9 @@ def run(job, runs):
         return dict(row, stable=False, note=why[-1][:160])
     meta, force = load_fill(folder)
     lo, hi = meta["summary"]["window_mm"]
-    drag = force.iloc[[0, -1]]  # from the first sample on: the bed's steps and time (if it was made) are not the drag's
-    return dict(row, stable=True, dt_s=meta["dt_s"], drag_steps=int(drag.steps.diff().iloc[1]),
-                drag_wall_s=float(drag.wall_s.diff().iloc[1]), draft_N=windowed_mean(force, "draft_N", lo, hi),
+    first, last = force.iloc[0], force.iloc[-1]  # from the first sample on: the bed's steps and time are not the drag's
+    return dict(row, stable=True, dt_s=meta["dt_s"], drag_steps=int(last.steps - first.steps),
+                drag_wall_s=float(last.wall_s - first.wall_s), draft_N=windowed_mean(force, "draft_N", lo, hi),
                 fill_mass_kg=meta["summary"]["fill_mass_kg"], window_mm=f"{lo:g}-{hi:g}", run=folder.name, note="")
 
 
