@@ -36,11 +36,11 @@ from yade_scripts import validate  # noqa: E402
 def run(job, runs):
     """Return one result row of a fill job (studies/batch.py), running the fill unless its record is complete."""
     row = dict(safety=job["dt_safety"], seed=job["seed"])
+    folder = Path(runs) / batch.run_name(**job)
     try:
-        (folder,) = batch.store({0: job}, runs).values()
-    except subprocess.CalledProcessError:
-        log = (Path(runs) / batch.run_name(**job)).with_suffix(".log")
-        why = [line for line in log.read_text().splitlines() if line.strip()] or ["?"]
+        batch.fill(folder, batch.fill_args(**job))
+    except subprocess.CalledProcessError:  # fill.py stopped: its last line (in the run's log) says why
+        why = [line for line in folder.with_suffix(".log").read_text().splitlines() if line.strip()] or ["?"]
         return dict(row, stable=False, note=why[-1][:160])
     meta, force = load_fill(folder)
     lo, hi = meta["summary"]["window_mm"]
@@ -83,7 +83,7 @@ def main():
     validate.choice("--reference", reference, args.safety)
     jobs = [dict(preset=args.preset, material=args.material, seed=s, dt_safety=x)
             for x in args.safety for s in args.seeds]
-    with cf.ThreadPoolExecutor(2) as pool:  # each batch.store call runs one fill: two at a time
+    with cf.ThreadPoolExecutor(2) as pool:  # two fills at a time, each failing on its own
         df = pd.DataFrame(pool.map(lambda job: run(job, args.runs), jobs))
     name = f"time_step-{args.preset}" + (f"-{Path(args.material).stem}" if args.material else "")
     out = Path(args.out)
