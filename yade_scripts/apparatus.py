@@ -249,7 +249,8 @@ class PeriodicCell:
         O.cell.hSize = Matrix3(size, 0, 0, 0, max(y for (_, y), _ in pts) + r_max, 0, 0, 0, self.z)
         self.grains = packing.add_discs(O, deposit, grain, pts)
         rolling = mat["rolling"]["enabled"]
-        set_rolling(O, False)
+        if rolling:
+            set_rolling(O, False)
         self.compress(O, stress, loose=True)
         if rolling:
             set_rolling(O, True)

@@ -1,16 +1,22 @@
 """Material files (TOML) -> validated parameters -> YADE materials and contact laws.
 
-Both families use YADE's CohFrictMat with no cohesion, so the only difference between
-them is the rolling law:
-  - no rolling: linear spring-slider (kn, ks, Coulomb mu), no contact moment, alphaKr = 0
-    (otherwise GlobalStiffnessTimeStepper still counts a rolling stiffness);
-  - rolling: the same plus YADE's elastic-plastic rolling spring (Type C of Ai et al. 2011):
+The two families share one linear spring-slider (kn, ks, Coulomb mu) and differ only by the
+rolling law:
+  - no rolling: YADE's FrictMat, ScGeom and Law2_ScGeom_FrictPhys_CundallStrack, no contact
+    moment;
+  - rolling: CohFrictMat without cohesion, ScGeom6D and Law2_ScGeom6D_CohFrictPhys_CohesionMoment
+    with YADE's elastic-plastic rolling spring (Type C of Ai et al. 2011):
     k_r = alphaKr * ks * R1 * R2, |M| <= etaRoll * min(R1, R2) * |Fn|,
     `momentRotationLaw` on every material and `always_use_moment_law` on the law, which
     YADE's defaults leave off (see shared/reference/yade-rolling-resistance.md).
-The bucket and the box walls are "steel": a second CohFrictMat with the same stiffness and
-rolling parameters and the grain-steel friction of 14 deg (reference study), imposed on
-grain-steel pairs by a MatchMaker.
+Until the thirteenth session the no-rolling family also ran CohFrictMat with the moment law off.
+Both give the same contact stiffnesses and forces to round-off (tests/test_rolling.py; measured
+on a default fill's 9900 contacts: kn, ks and Fn within 6e-16 relative), and the FrictMat law
+costs 0.72 x the time per fill step (interleaved in one process on a 100 mm checkpoint of the
+default fill: 7.9 / 7.5 / 6.3 / 5.9 against 10.9 / 10.4 / 8.3 / 8.8 ms per step).
+The bucket and the box walls are "steel": a second material of the same family with the same
+stiffness and rolling parameters and the grain-steel friction of 14 deg (reference study),
+imposed on grain-steel pairs by a MatchMaker.
 
 Stiffness mapping: YADE sets kn = 2 E1 R1 E2 R2 / (E1 R1 + E2 R2) and ks = poisson * kn for
 equal materials, so E = kn_N_m / r_mean makes `kn_N_m` the stiffness between two grains of
@@ -84,24 +90,41 @@ def thickness(mat):
     return mat["particles"]["d_mean_m"]
 
 
-def add_to_scene(O, mat):
+LAWS = ("coulomb", "moment")
+"""Contact laws: "coulomb" (FrictMat, ScGeom, Cundall-Strack), "moment" (CohFrictMat, ScGeom6D,
+CohesionMoment; the rolling family's, and the no-rolling family's until the thirteenth session)."""
+
+
+def law_of(mat, law=None):
+    """Return the contact law a scene of `mat` runs: `law` if given, else the family's own."""
+    if law is None:
+        return "moment" if mat["rolling"]["enabled"] else "coulomb"
+    v.choice("law", law, LAWS)
+    if mat["rolling"]["enabled"] and law != "moment":
+        raise v.InputError("law: a rolling material needs the moment law")
+    return law
+
+
+def add_to_scene(O, mat, law=None):
     """Append the grain and steel materials to O.materials; return (grain_id, steel_id)."""
-    from yade.wrapper import CohFrictMat
+    from yade.wrapper import CohFrictMat, FrictMat
     c, r = mat["contact"], mat["rolling"]
     young = c["kn_N_m"] / (0.5 * mat["particles"]["d_mean_m"])
-    common = dict(young=young, poisson=c["ks_kn"], density=mat["particles"]["density_kg_m3"],
-                  isCohesive=False, normalCohesion=0, shearCohesion=0,
-                  momentRotationLaw=bool(r["enabled"]),
-                  etaRoll=float(r["eta_roll"]) if r["enabled"] else 0.0,
-                  alphaKr=float(r["alpha_kr"]) if r["enabled"] else 0.0, alphaKtw=0.0, etaTwist=0.0)
-    grain = O.materials.append(CohFrictMat(frictionAngle=math.atan(c["friction"]), label="grain", **common))
-    steel = O.materials.append(CohFrictMat(frictionAngle=math.radians(c["steel_friction_deg"]),
-                                           label="steel", **common))
+    common = dict(young=young, poisson=c["ks_kn"], density=mat["particles"]["density_kg_m3"])
+    if law_of(mat, law) == "moment":
+        kind = CohFrictMat
+        common.update(isCohesive=False, normalCohesion=0, shearCohesion=0, momentRotationLaw=bool(r["enabled"]),
+                      etaRoll=float(r["eta_roll"]) if r["enabled"] else 0.0,
+                      alphaKr=float(r["alpha_kr"]) if r["enabled"] else 0.0, alphaKtw=0.0, etaTwist=0.0)
+    else:
+        kind = FrictMat
+    grain = O.materials.append(kind(frictionAngle=math.atan(c["friction"]), label="grain", **common))
+    steel = O.materials.append(kind(frictionAngle=math.radians(c["steel_friction_deg"]), label="steel", **common))
     return grain, steel
 
 
 def scale_stiffness(O, factor):
-    """Multiply every material's young and every existing contact's kn, ks, kr by `factor`
+    """Multiply every material's young and every existing contact's kn, ks (and kr) by `factor`
     (pitfall 5: contact physics is fixed when a contact forms, so both must change)."""
     for m in O.materials:
         m.young *= factor
@@ -109,22 +132,23 @@ def scale_stiffness(O, factor):
         if i.isReal:
             i.phys.kn *= factor
             i.phys.ks *= factor
-            i.phys.kr *= factor
+            if hasattr(i.phys, "kr"):
+                i.phys.kr *= factor
 
 
-def interaction_loop(mat, grain_id, steel_id):
-    """Return the InteractionLoop for the material: ScGeom6D geometry, CohFrict physics and law."""
-    from yade.wrapper import (InteractionLoop, Ig2_Sphere_Sphere_ScGeom6D, Ig2_Box_Sphere_ScGeom6D,
-                              Ig2_Facet_Sphere_ScGeom6D, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
-                              Law2_ScGeom6D_CohFrictPhys_CohesionMoment, MatchMaker)
+def interaction_loop(mat, grain_id, steel_id, law=None):
+    """Return the InteractionLoop of the contact law (default the family's, see law_of)."""
+    from yade import wrapper as w
     steel_angle = math.radians(mat["contact"]["steel_friction_deg"])
-    ip2 = Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(
-        frictAngle=MatchMaker(matches=((grain_id, steel_id, steel_angle), (steel_id, steel_id, steel_angle)),
-                              algo="min"))
-    law = Law2_ScGeom6D_CohFrictPhys_CohesionMoment(useIncrementalForm=True,
-                                                    always_use_moment_law=bool(mat["rolling"]["enabled"]))
-    return InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(), Ig2_Box_Sphere_ScGeom6D(), Ig2_Facet_Sphere_ScGeom6D()],
-                           [ip2], [law])
+    friction = w.MatchMaker(matches=((grain_id, steel_id, steel_angle), (steel_id, steel_id, steel_angle)), algo="min")
+    if law_of(mat, law) == "coulomb":
+        return w.InteractionLoop([w.Ig2_Sphere_Sphere_ScGeom(), w.Ig2_Box_Sphere_ScGeom(), w.Ig2_Facet_Sphere_ScGeom()],
+                                 [w.Ip2_FrictMat_FrictMat_FrictPhys(frictAngle=friction)],
+                                 [w.Law2_ScGeom_FrictPhys_CundallStrack()])
+    return w.InteractionLoop([w.Ig2_Sphere_Sphere_ScGeom6D(), w.Ig2_Box_Sphere_ScGeom6D(), w.Ig2_Facet_Sphere_ScGeom6D()],
+                             [w.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(frictAngle=friction)],
+                             [w.Law2_ScGeom6D_CohFrictPhys_CohesionMoment(
+                                 useIncrementalForm=True, always_use_moment_law=bool(mat["rolling"]["enabled"]))])
 
 
 def dumps(mat, header=""):

@@ -1,0 +1,70 @@
+"""Benchmark (not a test): time per fill step of the no-rolling material under both contact laws.
+
+Builds the preset's fill scene (bed from the cache, bucket placed with its tooth engaged, no
+records), moves the bucket at the drag speed, and alternates the two laws of
+yade_scripts.materials.LAWS ("coulomb": FrictMat / Cundall-Strack, the no-rolling family's since
+the thirteenth session; "moment": CohFrictMat / CohesionMoment with the moment law off, its law
+before) every --steps steps, --rounds times, in one process, so that both see the same machine.
+Each switch gives every body the law's materials and renews the contacts (which loses their
+shear history), then runs 50 steps before the timing starts. Prints the CPU time per step of
+every round and the ratio of the means.
+Run: /usr/bin/python3 benchmarks/contact_law.py [--preset default] [--steps 300] [--rounds 4]
+"""
+import argparse
+import os
+import sys
+import tempfile
+import time
+
+SCRIPT = os.path.abspath(__file__ if __file__.endswith(".py") else sys.argv[0])  # yade -x: __file__ is the launcher
+sys.path.insert(0, os.path.dirname(os.path.dirname(SCRIPT)))
+from yade_scripts import runtime  # noqa: E402
+
+runtime.start_run()
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--preset", default="default")
+    ap.add_argument("--steps", type=int, default=300, help="timed steps per round (default 300)")
+    ap.add_argument("--rounds", type=int, default=4, help="rounds of each law (default 4)")
+    args = ap.parse_args()
+    from yade import O
+    from yade_scripts import engines, fill, materials, validate
+    validate.number("--steps", args.steps, lo=1, integer=True)
+    validate.number("--rounds", args.rounds, lo=1, integer=True)
+    cfg = fill.load_config(args.preset)
+    mat = cfg["material"]
+    if mat["rolling"]["enabled"]:
+        raise validate.InputError("--preset: its material rolls, and a rolling material has only the moment law")
+    with tempfile.TemporaryDirectory() as out:
+        run = fill.FillRun(cfg, out, log=lambda *a: None)
+        run.build()
+    steel = set(run.facets) | set(run.bed["walls"])
+    laws = {}
+    for law in materials.LAWS:
+        g, s = materials.add_to_scene(O, mat, law)
+        laws[law] = (g, s, materials.interaction_loop(mat, g, s, law))
+    for i in run.facets:
+        O.bodies[i].state.vel = (cfg["motion"]["speed_m_s"], 0, 0)
+    times = {law: [] for law in laws}
+    for _ in range(args.rounds):
+        for law, (g, s, loop) in laws.items():
+            for b in O.bodies:
+                b.material = O.materials[s if b.id in steel else g]
+            O.interactions.clear()
+            O.engines = O.engines[:2] + [loop] + O.engines[3:]
+            engines.advance(O, 50)
+            t0 = time.process_time()
+            engines.advance(O, args.steps)
+            times[law].append((time.process_time() - t0) / args.steps)
+    n = len(run.grain_ids)
+    for law, ts in times.items():
+        print(f"{law:8s}: {n} particles, CPU ms per step " + " / ".join(f"{t * 1e3:.2f}" for t in ts))
+    mean = {law: sum(ts) / len(ts) for law, ts in times.items()}
+    print(f"coulomb / moment time per step: {mean['coulomb'] / mean['moment']:.2f} "
+          f"(rounds' ratios {' / '.join(f'{a / b:.2f}' for a, b in zip(times['coulomb'], times['moment']))})")
+
+
+if __name__ == "__main__":
+    main()
