@@ -38,10 +38,8 @@ def compare(preset, seeds, old_store):
     from postproc.compare import summarise
     from postproc.stats import ratio_interval
     from studies import batch
-    rows = {}
-    for store in (batch.FILLS, Path(old_store)):
-        rows[store] = [summarise(store / batch.run_name(preset, seed=s))[2] for s in seeds]
-    (new, old) = rows.values()
+    new, old = ([summarise(store / batch.run_name(preset, seed=s))[2] for s in seeds]
+                for store in (batch.FILLS, Path(old_store)))
     for s, a, b in zip(seeds, old, new):
         print(f"seed {s}: former law {a['mean_draft_N_last_quarter']:.1f} N {a['fill_mass_kg_end']:.2f} kg, "
               f"today's {b['mean_draft_N_last_quarter']:.1f} N {b['fill_mass_kg_end']:.2f} kg")

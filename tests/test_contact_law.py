@@ -4,17 +4,18 @@ Until the thirteenth session the no-rolling family ran YADE's CohFrictMat with t
 off (materials law "moment", the rolling family's); it now runs the cheaper FrictMat law
 ("coulomb"). This test drives grains kinematically into a grain, a box wall and a facet,
 then along them through sticking into sliding, and asserts that both laws give the same
-forces at every step. Tolerance 1e-9 of the largest force:
-the two compute kn in a different order (round-off 1e-16 relative) and the shear force
-accumulates that over the steps; a real difference in stiffness, friction or the steel
-MatchMaker would show at the percent level.
+forces at every step. Tolerance 1e-9 of the largest force: the two compute kn in a different
+order (round-off 1e-16 relative) and the shear force accumulates that over the steps; a real
+difference in stiffness, friction or the steel MatchMaker shows at the percent level (0.1 %
+of ks or 0.1 deg of steel friction fails it).
 """
 import math
 
 import numpy as np
+import pytest
 
 from tests.conftest import ROOT
-from yade_scripts import materials
+from yade_scripts import materials, validate
 
 STEPS = 3000
 
@@ -60,3 +61,10 @@ def test_frictmat_law_gives_the_moment_laws_forces_without_rolling(yade_O):
     assert np.abs(old[-1]).max(axis=1).min() > 0.01  # every grain still carries load at the end
     assert len(slip_old) == 3 and np.allclose(slip_old, 1.0) and np.allclose(slip_new, 1.0)  # all three slide
     assert np.abs(new - old).max() < 1e-9 * np.abs(old).max()
+
+
+def test_a_rolling_material_refuses_the_law_without_moments():
+    mat = materials.load(ROOT / "calibration/materials/corn-rolling.toml")
+    assert materials.law_of(mat) == "moment"
+    with pytest.raises(validate.InputError, match="law"):
+        materials.law_of(mat, "coulomb")

@@ -10,10 +10,10 @@ rolling law:
     `momentRotationLaw` on every material and `always_use_moment_law` on the law, which
     YADE's defaults leave off (see shared/reference/yade-rolling-resistance.md).
 Until the thirteenth session the no-rolling family also ran CohFrictMat with the moment law off.
-Both give the same contact stiffnesses and forces to round-off (tests/test_rolling.py; measured
-on a default fill's 9900 contacts: kn, ks and Fn within 6e-16 relative), and the FrictMat law
-costs 0.72 x the time per fill step (interleaved in one process on a 100 mm checkpoint of the
-default fill: 7.9 / 7.5 / 6.3 / 5.9 against 10.9 / 10.4 / 8.3 / 8.8 ms per step).
+Both give the same contact stiffnesses and forces to round-off (tests/test_contact_law.py;
+measured on a default fill's 9900 contacts: kn, ks and Fn within 6e-16 relative), and the
+FrictMat law costs 0.72-0.79 x the time per fill step (benchmarks/contact_law.py; README
+"Contact law").
 The bucket and the box walls are "steel": a second material of the same family with the same
 stiffness and rolling parameters and the grain-steel friction of 14 deg (reference study),
 imposed on grain-steel pairs by a MatchMaker.
