@@ -39,12 +39,10 @@ def main():
     ap.add_argument("--material", help="material file (default: the preset's)")
     ap.add_argument("--distance", type=float, default=150, help="drag distance in mm (default 150)")
     ap.add_argument("--window", type=float, nargs=2, default=[90, 150], help="draft window in mm (default 90 150)")
-    ap.add_argument("--dt-safety", type=float, help="time-step safety factor (default: the preset's; the fills "
-                                                     "stored before the twelfth session: 0.6)")
     ap.add_argument("--step-preset", help="a speed-step preset whose fills enter at their final speed "
                                           "(e.g. rig-speed-step)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"), help="folder of the table and chart")
-    ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with the studies)")
+    batch.add_options(ap)
     args = ap.parse_args()
     out = Path(args.out)
     common = dict(material=args.material, distance_mm=args.distance, dt_safety=args.dt_safety)

@@ -77,7 +77,7 @@ def main():
     ap.add_argument("--material", help="material file (default: the preset's)")
     ap.add_argument("--reference", type=float, help="safety the changes are taken against (default: the smallest)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"), help="folder of the tables and chart")
-    ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with the studies)")
+    batch.add_options(ap, dt_safety=False)
     args = ap.parse_args()
     reference = min(args.safety) if args.reference is None else args.reference
     validate.choice("--reference", reference, args.safety)

@@ -61,6 +61,15 @@ def fill_args(preset, material=None, seed=1, distance_mm=None, speed_mm_s=None, 
     return args
 
 
+def add_options(ap, dt_safety=True):
+    """Add to the argparse parser `ap` the options of every study that runs fills: --runs (the fill
+    store) and, unless the study sweeps the time step itself, --dt-safety."""
+    if dt_safety:
+        ap.add_argument("--dt-safety", type=float, help="time-step safety factor (default: the preset's; the fills "
+                                                         "stored before the twelfth session: 0.6)")
+    ap.add_argument("--runs", default=str(FILLS), help="folder of the fills (shared by the studies)")
+
+
 def store(jobs, runs=FILLS):
     """Run the fills of {label: dict(preset, material, seed, distance_mm, speed_mm_s, dt_safety)} in the
     store `runs`; return {label: run folder}."""

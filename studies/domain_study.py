@@ -121,10 +121,8 @@ def main(argv=None):
     ap.add_argument("--paired", action="store_true", help="compare each larger bed with the default fill on "
                     "that bed cut to the default's length (domain-long only)")
     ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the presets')")
-    ap.add_argument("--dt-safety", type=float, help="time-step safety factor (default: the preset's; the fills "
-                                                     "stored before the twelfth session: 0.6)")
     ap.add_argument("--out", default=str(ROOT / "runs" / "domain-study"), help="folder of the summary")
-    ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with other studies)")
+    batch.add_options(ap)
     ap.add_argument("--pool", nargs="+", metavar="CSV", help="run no fill: fit the draft on bed length and depth "
                     "over these stored tables (domain-size*.csv, one speed) and write <out>/domain-pooled.json")
     args = ap.parse_args(argv)

@@ -63,10 +63,8 @@ def main():
     ap.add_argument("--preset", default="default")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1])
     ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the preset's)")
-    ap.add_argument("--dt-safety", type=float, help="time-step safety factor (default: the preset's; the fills "
-                                                     "stored before the twelfth session: 0.6)")
     ap.add_argument("--out", default=str(ROOT / "runs" / "rolling-study"), help="folder of the comparison")
-    ap.add_argument("--runs", default=str(batch.FILLS), help="folder of the fills (shared with other studies)")
+    batch.add_options(ap)
     args = ap.parse_args()
     out, runs = Path(args.out), Path(args.runs)
     jobs = batch.store({(name, s): dict(preset=args.preset, material=MATERIALS[name], seed=s,
