@@ -1,0 +1,40 @@
+"""The time-step benchmark's summary (no YADE): changes against the reference safety, unpaired and paired."""
+import math
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from time_step import summary  # noqa: E402
+
+
+def sweep():
+    """Three seeds whose drafts scatter widely from seed to seed, each 10 % higher at 0.8 than at 0.4;
+    a fourth seed unstable at 0.8."""
+    base = {1: 50.0, 2: 60.0, 3: 70.0, 4: 65.0}
+    rows = [dict(safety=0.4, seed=s, stable=True, draft_N=f, fill_mass_kg=f / 20, drag_steps=200, drag_wall_s=2.0)
+            for s, f in base.items()]
+    rows += [dict(safety=0.8, seed=s, stable=True, draft_N=1.1 * f * (1 + 0.001 * s), fill_mass_kg=f / 20,
+                  drag_steps=100, drag_wall_s=1.0) for s, f in base.items() if s != 4]
+    rows.append(dict(safety=0.8, seed=4, stable=False, draft_N=math.nan, fill_mass_kg=math.nan,
+                     drag_steps=math.nan, drag_wall_s=math.nan))
+    return pd.DataFrame(rows)
+
+
+def test_paired_change_uses_the_seeds_stable_at_both_and_cancels_the_seed_scatter():
+    g = summary(sweep(), 0.4).set_index("safety")
+    at = g.loc[0.8]
+    assert at.seeds == 3 and at.unstable == 1
+    # paired: seeds 1-3 only, 10 % up (and 0.1-0.3 % more seed by seed), nearly no scatter left
+    expected = 1.1 * (50 * 1.001 + 60 * 1.002 + 70 * 1.003) / (50 + 60 + 70)
+    assert at.draft_paired_change_pct == pytest.approx(100 * (expected - 1), abs=1e-9)
+    assert at.draft_paired_se_pct < 0.2
+    # unpaired: against all four reference seeds, with their scatter
+    assert at.draft_se_pct > 5 * at.draft_paired_se_pct
+    assert at.fill_paired_change_pct == pytest.approx(0.0, abs=1e-9)  # the same fills at both safeties
+    assert at.steps_ratio == 0.5
+    ref = g.loc[0.4]
+    assert ref.draft_change_pct == 0 and math.isnan(ref.draft_paired_se_pct)
