@@ -9,8 +9,9 @@ dt = safety x sqrt(m_min / k), k = kn_max (1 + 2 ks/kn (1 + alphaKr)) (packing.s
 change of the mean draft and the final fill against the reference safety (default: the smallest)
 is postproc.stats.ratio_interval's, unpaired (the chart's: two fills on the same grains can scatter
 as much as two seeds, README "Domain size"), and paired_ratio_interval's over the seeds run at both
-(the summary's *_paired_* columns: a seed's fills share its bed and may correlate). A run that goes unstable stops itself (yade_scripts/recorders.stable)
-and is listed as such, with where it stopped. Fills run two at a time in the studies' fill store
+(the summary's *_paired_* columns: a seed's fills share its bed and may correlate). A run that
+goes unstable stops itself (yade_scripts/recorders.stable) and is listed as such, with where it
+stopped. Fills run two at a time in the studies' fill store
 (studies/batch.py), so their wall times are taken side by side. --material runs another material
 and names the files after it. Writes time_step-<preset>[-<material>].csv, -summary.csv and .png to --out.
 """
@@ -58,15 +59,14 @@ def summary(df, reference):
     and wall time relative to it."""
     ok = df[df.stable]
     ref = ok[ok.safety == reference]
-    rows = []
+    rows, none = [], (1.0, math.nan, math.nan)
     for x, g in ok.groupby("safety"):
         row = dict(safety=x, seeds=len(g), unstable=int((~df.stable & (df.safety == x)).sum()),
                    draft_N=g.draft_N.mean(), draft_sd_N=g.draft_N.std())
         pairs = ref.merge(g, on="seed", suffixes=("_ref", ""))
         for col, name in (("draft_N", "draft"), ("fill_mass_kg", "fill")):
-            nan = (1.0, math.nan, math.nan)
-            r, se, half = ratio_interval(ref[col], g[col]) if x != reference else nan
-            rp, sep, halfp = paired_ratio_interval(pairs[f"{col}_ref"], pairs[col]) if x != reference else nan
+            r, se, half = ratio_interval(ref[col], g[col]) if x != reference else none
+            rp, sep, halfp = paired_ratio_interval(pairs[f"{col}_ref"], pairs[col]) if x != reference else none
             row.update({f"{name}_change_pct": 100 * (r - 1), f"{name}_se_pct": 100 * se, f"{name}_95_pct": 100 * half,
                         f"{name}_paired_change_pct": 100 * (rp - 1), f"{name}_paired_se_pct": 100 * sep,
                         f"{name}_paired_95_pct": 100 * halfp})
