@@ -1,14 +1,10 @@
 """The time-step benchmark's summary (no YADE): changes against the reference safety, unpaired and paired."""
 import math
-import sys
-from pathlib import Path
 
 import pandas as pd
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "benchmarks"))
-from time_step import summary  # noqa: E402
+from benchmarks.time_step import summary
 
 
 def sweep():
