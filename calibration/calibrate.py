@@ -1,15 +1,16 @@
 """Calibrate both DEM materials against the corn's measured properties (reference study).
 
   /usr/bin/python3 calibration/calibrate.py [--family no-rolling|rolling|both] [--jobs 2] [--verify]
-                                           [--shear-test cell|box]
+                                           [--shear-test cell|box] [--bed-preset default]
 
 Targets: peak friction angle 26 deg (Mohr-Coulomb fit of the direct shear peaks through the
 origin, as the corn is cohesionless; the free fit's angle and intercept are reported), constrained
 modulus 3.07 MPa (E 2.76 MPa, nu 0.2), bulk density 778 kg/m3, and for the rolling family
 the dilatancy angle 2 deg. Each trial (a friction, and a rolling coefficient) is one material:
-  - density and stiffness from the oedometer (3 seeds): rho_p scaled by 778 / bulk density
-    and kn by M_t / M (the deposit is fixed, so both are nearly proportional), re-run until
-    within 1 % and 3 % (at most 4 rounds of runs);
+  - density from the bed a fill rains (calibration/bed.py: the --bed-preset's bed and seed) and
+    stiffness from the oedometer (3 seeds): rho_p scaled by 778 / the bed's bulk density and kn
+    by M_t / M (the deposits are fixed, so both are nearly proportional), re-run until within
+    1 % and 3 % (at most 4 rounds of runs); the oedometer sample's own density is reported;
   - the shear tests (1, 2, 4 kPa, 2 seeds each) on that material: by default the periodic
     simple shear cell without walls (calibration/simple_shear.py), or with --shear-test box the
     400 mm split box, whose walls add 3-7 deg to these discs and whose angle falls with its size.
@@ -18,7 +19,7 @@ The trials are chosen by scipy: no rolling, particle friction by root_scalar (br
 least_squares on ((phi - 26) / 0.5 deg, (psi - 2) / 2 deg), bounded; at most 8 and 11 trials.
 The trial closest to the targets is written with its own measured values as
 [calibration.achieved]: nothing is rescaled after the shear tests.
-Every simulation is a run of calibration/oedometer.py or direct_shear.py (two concurrent
+Every simulation is a run of calibration/bed.py, oedometer.py or the shear test's script (two concurrent
 single-thread processes by default, shared by both families, which calibrate side by side: the
 rolling family's runs take a free slot first and the no-rolling runs fill the slots it leaves
 idle, as between its rounds of three oedometer runs) in runs/<family>/<parameter hash>/...; a
@@ -40,7 +41,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
-from yade_scripts import materials, records, validate  # noqa: E402
+from yade_scripts import fill, materials, records, validate  # noqa: E402
 from yade_scripts.apparatus import (cell_features, mohr_coulomb, read_cell_curve, read_shear_curve,  # noqa: E402
                                     shear_features)  # (no YADE)
 
@@ -75,8 +76,8 @@ SHEAR_TESTS = {
 "Calibration") or the periodic simple shear cell (no walls)."""
 
 CODE_HASH = hashlib.sha256(b"".join(
-    p.read_bytes() for p in [HERE / "direct_shear.py", HERE / "simple_shear.py", HERE / "oedometer.py", HERE / "common.py"]
-    + [HERE.parent / "yade_scripts" / f"{m}.py" for m in ("apparatus", "engines", "materials", "packing")])).hexdigest()
+    p.read_bytes() for p in [HERE / "bed.py", HERE / "direct_shear.py", HERE / "simple_shear.py", HERE / "oedometer.py", HERE / "common.py"]
+    + [HERE.parent / "yade_scripts" / f"{m}.py" for m in ("apparatus", "engines", "fill", "materials", "packing")])).hexdigest()
 """The code a calibration run depends on: a run made by other code is never reused."""
 SHEAR_SEEDS = 2
 """Each normal stress is sheared with 2 seeds and the peak is read off their mean curve (the
@@ -86,7 +87,7 @@ boxes scatter in peak angle by 16.3-17.6 deg at friction 0.065 (4 seeds, 2 kPa) 
 friction 1.0 gave 25.7 and 24.0 deg: the fitted angle is good to about +-1 deg."""
 OEDOMETER_SEEDS = 3
 """The modulus of one 206-grain cell scatters by up to 15 % with the deposit (a density change
-of 2 % moved M from 3.10 to 2.62 MPa): M and bulk density are means over 3 seeds."""
+of 2 % moved M from 3.10 to 2.62 MPa): M (and the sample's bulk density, reported) are means over 3 seeds."""
 
 
 class Converged(Exception):
@@ -125,8 +126,9 @@ PRIORITY = {"rolling": 0, "no-rolling": 1}
 
 
 class Driver:
-    def __init__(self, family, base, workdir, jobs, seed, quick, slots=None, shear_test="box"):
+    def __init__(self, family, base, workdir, jobs, seed, quick, slots=None, shear_test="box", bed_preset="default"):
         self.family, self.base, self.work = family, base, Path(workdir) / family
+        self.bed_preset, self.bed_seed = bed_preset, fill.read_preset(bed_preset)["bed"]["seed"]
         self.test = SHEAR_TESTS[shear_test]
         self.jobs, self.seed, self.quick = jobs, seed, quick
         self.slots = slots or Slots(jobs)
@@ -179,15 +181,18 @@ class Driver:
         with cf.ThreadPoolExecutor(self.jobs) as pool:
             return list(pool.map(one, jobs))
 
-    def oedometer(self, mat):
-        """Return the oedometer results averaged over OEDOMETER_SEEDS seeds."""
+    def deposits(self, mat):
+        """Return the oedometer results averaged over OEDOMETER_SEEDS seeds, with the bulk density
+        and packing fraction of the bed (bed_*), run side by side."""
         extra = ["--cell-length", "150", "--cell-height", "60", "--peak-stress", "80000"] if self.quick else []
         seeds = range(self.seed, self.seed + (1 if self.quick else OEDOMETER_SEEDS))
-        metas = self.run([("oedometer.py", self.folder(mat), extra + ["--seed", str(s)], f"oedometer_seed{s}")
-                          for s in seeds])
+        d = self.folder(mat)
+        bed, *metas = self.run([("bed.py", d, ["--preset", self.bed_preset, "--seed", str(self.bed_seed)],
+                                 f"bed_{self.bed_preset}_seed{self.bed_seed}")]
+                               + [("oedometer.py", d, extra + ["--seed", str(s)], f"oedometer_seed{s}") for s in seeds])
         mean = {k: sum(m[k] for m in metas) / len(metas) for k in ("constrained_modulus_Pa", "bulk_density_kg_m3", "K0")}
         mean["spread_M_Pa"] = max(m["constrained_modulus_Pa"] for m in metas) - min(m["constrained_modulus_Pa"] for m in metas)
-        return mean
+        return dict(mean, bed_bulk_density_kg_m3=bed["bulk_density_kg_m3"], bed_packing_fraction=bed["packing_fraction"])
 
     def shear(self, mat):
         """Return the Mohr-Coulomb angles and dilatancy of the seed-mean shear curves at every normal stress."""
@@ -224,18 +229,20 @@ class Driver:
         """Run the trial of a friction and rolling coefficient; append (material, oedometer means,
         shear envelope) to self.trials and return the shear envelope.
 
-        Density and kn are set first: every sample is deposited alike (apparatus.DEPOSIT), so the
-        bulk density is proportional to the particle density and M nearly to kn; one oedometer
-        round gives the correction, the next one checks it (at most 4 rounds). The shear tests
+        Density and kn are set first: the bed and every sample are deposited alike
+        (packing.make_bed, apparatus.DEPOSIT), so the bed's bulk density is proportional to the
+        particle density and M nearly to kn; one round of deposits gives the correction, the next
+        one checks it (at most 4 rounds). The shear tests
         then run on the corrected material, so a trial's values all belong to one material."""
         if len(self.trials) >= (2 if self.quick else MAX_TRIALS[self.family]):
             raise BudgetSpent
         for rounds in range(1, 5):
             mat = self.material(self.kn, mu, eta, self.rho)
-            oed = self.oedometer(mat)
-            self.log("oedometer", mat, M_Pa=oed["constrained_modulus_Pa"], bulk_density_kg_m3=oed["bulk_density_kg_m3"])
+            oed = self.deposits(mat)
+            self.log("oedometer", mat, M_Pa=oed["constrained_modulus_Pa"], bulk_density_kg_m3=oed["bed_bulk_density_kg_m3"],
+                     oedometer_bulk_density_kg_m3=oed["bulk_density_kg_m3"])
             m_ratio = oed["constrained_modulus_Pa"] / TARGETS["M_Pa"]
-            rho_ratio = oed["bulk_density_kg_m3"] / TARGETS["bulk_density_kg_m3"]
+            rho_ratio = oed["bed_bulk_density_kg_m3"] / TARGETS["bulk_density_kg_m3"]
             if rounds == 4 or (abs(m_ratio - 1) < TOL["M_rel"] and abs(rho_ratio - 1) < TOL["rho_rel"]):
                 break  # the 4th round measures the 3rd correction, in tolerance or not
             self.kn, self.rho = self.kn / m_ratio, self.rho / rho_ratio
@@ -293,7 +300,8 @@ def achieved_values(oed, s):
     return dict(phi_deg=s["phi_deg"], phi_residual_deg=s["phi_residual_deg"], psi_deg=s["psi_deg"],
                 phi_free_fit_deg=s["phi_free_fit_deg"], cohesion_free_fit_Pa=s["cohesion_free_fit_Pa"],
                 M_Pa=oed["constrained_modulus_Pa"], E_Pa=oed["constrained_modulus_Pa"] * TARGETS["E_Pa"] / TARGETS["M_Pa"],
-                K0=oed["K0"], bulk_density_kg_m3=oed["bulk_density_kg_m3"])
+                K0=oed["K0"], bulk_density_kg_m3=oed["bed_bulk_density_kg_m3"],
+                bed_packing_fraction=oed["bed_packing_fraction"], oedometer_bulk_density_kg_m3=oed["bulk_density_kg_m3"])
 
 
 def verify(fam, path, args):
@@ -303,11 +311,11 @@ def verify(fam, path, args):
     stored = mat["calibration"]["achieved"]
     test = next((k for k, t in SHEAR_TESTS.items() if t["name"] == mat["calibration"].get("shear_test")), "box")
     drv = Driver(fam, mat, Path(args.workdir) / f"verify-{datetime.datetime.now():%Y%m%d-%H%M%S}", args.jobs,
-                 mat["calibration"]["seed"], args.quick, shear_test=test)
+                 mat["calibration"]["seed"], args.quick, shear_test=test, bed_preset=mat["calibration"]["bed_preset"])
     drv.stresses = mat["calibration"]["normal_stresses_Pa"]
     c = mat["contact"]
     trial = drv.material(c["kn_N_m"], c["friction"], mat["rolling"]["eta_roll"], mat["particles"]["density_kg_m3"])
-    got = achieved_values(drv.oedometer(trial), drv.shear(trial))
+    got = achieved_values(drv.deposits(trial), drv.shear(trial))
     worst = 0.0
     for k, v in stored.items():
         diff = abs(got[k] - v) / max(abs(v), 1e-12)
@@ -335,7 +343,7 @@ def calibrate_family(fam, path, args, slots):
     """Calibrate one family with simulations in `slots`; write its material file to `path` and its history."""
     t0 = time.time()
     drv = Driver(fam, materials.load(Path(args.seeds) / f"corn-{fam}.toml"), args.workdir, args.jobs,
-                 args.seed, args.quick, slots, args.shear_test)
+                 args.seed, args.quick, slots, args.shear_test, args.bed_preset)
     final, achieved = drv.calibrate()
     rolling = bool(final["rolling"]["enabled"])
     missed = verdict(achieved, rolling)
@@ -350,10 +358,11 @@ def calibrate_family(fam, path, args, slots):
         | ({"psi_deg": TARGETS["psi_deg"]} if rolling else {}),
         "targets_source": SOURCE,
         "normal_stresses_Pa": drv.stresses,
-        "method": f"calibration/calibrate.py from {Path(args.seeds).name}/: oedometer (M, bulk density; 3 seeds), "
+        "method": f"calibration/calibrate.py from {Path(args.seeds).name}/: bed of preset {args.bed_preset} (bulk "
+                  f"density, seed {drv.bed_seed}), oedometer (M; {1 if args.quick else OEDOMETER_SEEDS} seeds), "
                   f"{drv.test['name'].split(',')[0]} (Mohr-Coulomb through the origin of the peaks of "
                   f"{1 if args.quick else SHEAR_SEEDS}-seed mean curves)",
-        "shear_test": drv.test["name"],
+        "shear_test": drv.test["name"], "bed_preset": args.bed_preset,
         "date": datetime.date.today().isoformat(), "seed": args.seed,
         "simulations_run": drv.runs_done, "simulations_reused": drv.runs_reused,
         "wall_s": round(time.time() - t0, 1), "simulations_wall_s_sum": round(drv.sim_wall_s, 1),
@@ -377,12 +386,15 @@ def main(argv=None):
     ap.add_argument("--seeds", default=str(HERE / "seeds"), help="folder of the starting materials")
     ap.add_argument("--materials", default=str(HERE / "materials"), help="folder the calibrated files go to")
     ap.add_argument("--shear-test", default="cell", help="cell (periodic, no walls; default) or box (split box)")
+    ap.add_argument("--bed-preset", help="fill preset whose bed sets the density (default: default, quick with --quick)")
     ap.add_argument("--quick", action="store_true", help="tiny calibration (small boxes, 2 stresses) for tests")
     ap.add_argument("--verify", action="store_true",
                     help="re-run the written material files' tests in a fresh folder and compare with [calibration.achieved]")
     args = ap.parse_args(sys.argv[1:] if argv is None else argv)
     validate.choice("--family", args.family, ("no-rolling", "rolling", "both"))
     validate.choice("--shear-test", args.shear_test, tuple(SHEAR_TESTS))
+    args.bed_preset = args.bed_preset or ("quick" if args.quick else "default")
+    validate.choice("--bed-preset", args.bed_preset, fill.preset_names())
     validate.number("--jobs", args.jobs, lo=1, hi=16, integer=True)
     validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
     families = ["no-rolling", "rolling"] if args.family == "both" else [args.family]

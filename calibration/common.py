@@ -58,9 +58,9 @@ def _read(ap, argv):
     return ap.parse_args(sys.argv[1:] if argv is None else argv)
 
 
-def material(args):
-    """Return the material of the options, with any overrides applied and re-checked."""
-    mat = materials.load(args.material)
+def material(args, mat=None):
+    """Return the material of the options (or `mat`, loaded already), with any overrides applied and re-checked."""
+    mat = materials.load(args.material) if mat is None else mat
     for k, (section, key) in OVERRIDES.items():
         val = getattr(args, k, None)
         if val is not None:

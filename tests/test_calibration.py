@@ -22,8 +22,10 @@ def test_tiny_calibration_writes_material_and_resumes(tmp_path, shear_test):
     mat = tomllib.loads((mats / "corn-no-rolling.toml").read_text())
     cal = mat["calibration"]
     assert cal["simulations_run"] > 3
-    for k in ("phi_deg", "phi_residual_deg", "psi_deg", "E_Pa", "bulk_density_kg_m3"):
+    for k in ("phi_deg", "phi_residual_deg", "psi_deg", "E_Pa", "bulk_density_kg_m3", "oedometer_bulk_density_kg_m3"):
         assert k in cal["achieved"]
+    # the density is set on the quick preset's bed (not on the oedometer sample): within the driver's 1 %
+    assert cal["bed_preset"] == "quick" and abs(cal["achieved"]["bulk_density_kg_m3"] / 778 - 1) < 0.01
     assert cal["normal_stresses_Pa"] == [1000.0, 4000.0]
     assert cal["targets"]["phi_deg"] == 26.0
     assert cal["shear_test"].startswith("direct shear" if shear_test == "box" else "simple shear")

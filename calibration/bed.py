@@ -1,0 +1,63 @@
+"""The bed a fill preset rains, made for a material: its bulk density is the calibration's density target.
+
+  /usr/bin/python3 calibration/bed.py --material FILE --out DIR [--preset default] [--seed N]
+
+Why a bed, not the oedometer sample: the corn's 778 kg/m3 is the bulk density of the rig's bin,
+rained in, and the fill's bed is rained and struck off alike (packing.make_bed), while the
+oedometer's sample is seated at 1 kPa; with the same material the two packed at 0.795 and 0.812
+(fourteenth session), so a density set on the sample left the default bed 2.2 % light. The bed
+is made exactly as `studies/fill.py --preset P --seed N` makes it (same function, same cache:
+packing.CACHE_DIR), so a fill on the calibrated material reuses it. Writes meta.json (bulk
+density over the bed's middle 80 %, packing fraction, the bed's info) and layers.csv (bulk
+density in five layers of equal depth, top first). --seed is the bed's seed (default 1, the
+default preset's; calibrate.py passes the preset's own).
+"""
+import os
+import sys
+import time
+
+SCRIPT = os.path.abspath(__file__ if __file__.endswith(".py") else sys.argv[0])  # yade -x: __file__ is the launcher
+sys.path.insert(0, os.path.dirname(SCRIPT))
+import common  # noqa: E402
+from yade_scripts import fill, records, runtime, validate  # noqa: E402
+
+runtime.start_run()
+
+LAYERS = 5
+
+
+def options(argv=None):
+    ap = common.parser(__doc__.splitlines()[0])
+    ap.add_argument("--preset", default="default", help="fill preset whose bed is made (default: default)")
+    args = common.parse(ap, argv)
+    cfg = fill.load_config(args.preset, args.material)
+    return args, cfg["bed"], common.material(args, cfg["material"])
+
+
+def main(argv=None):
+    args, bed, mat = options(argv)
+    out = records.prepare_out_dir(args.out, force=args.force)
+    from yade import O
+    from yade_scripts import packing
+    t_wall = time.time()
+    cut = bed.get("cut_from")
+    info = packing.make_bed(O, mat, bed["length_m"], bed["depth_m"], bed["overfill_m"], args.seed,
+                            log=lambda *a: None, cut_from=cut and cut["length_m"])
+    r, L, top = packing.radius_range(mat)[1], info["length_m"], info["surface_m"]
+    edges = [3 * r + (top - 6 * r) * k / LAYERS for k in range(LAYERS + 1)][::-1]
+    rows = [[hi * 1e3, lo * 1e3, packing.bulk_density(O, mat, 0.1 * L, 0.9 * L, lo, hi)]
+            for hi, lo in zip(edges[:-1], edges[1:])]
+    records.write_csv(out / "layers.csv", ["y_top_mm", "y_bottom_mm", "bulk_density_kg_m3"], rows)
+    rho = info["bulk_density_kg_m3"]
+    meta = dict(kind="bed", material=mat, preset=args.preset, seed=args.seed, bed=info, grains=info["grains"],
+                bulk_density_kg_m3=rho, packing_fraction=rho / mat["particles"]["density_kg_m3"],
+                yade_version=runtime.yade_version(), git_revision=records.git_revision(),
+                wall_s=time.time() - t_wall, complete=True)
+    records.write_json(out / "meta.json", meta)
+    print(f"bed ({args.preset}, seed {args.seed}): {info['grains']} grains, bulk density {rho:.1f} kg/m3 "
+          f"(packing fraction {meta['packing_fraction']:.4f}), {meta['wall_s']:.0f} s")
+    return 0
+
+
+if __name__ in ("__main__", "builtins"):
+    validate.cli_main(main)
