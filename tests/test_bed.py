@@ -44,3 +44,21 @@ def test_cut_bed_keeps_the_longer_beds_grains(yade_O, tmp_path, monkeypatch):
     assert abs(info["surface_m"] - parent["surface_m"]) < 0.15 * d
     with pytest.raises(ValueError, match="cannot cut"):
         packing.cut_bed(yade_O, mat, 0.9, parent)
+
+
+def test_calibrations_bed_is_the_fills_bed(tmp_path):
+    """calibration/bed.py makes the preset's bed under the key a fill on that material looks up, so
+    the density it measures is the fill's bed's (and the fill reuses it from the cache)."""
+    import json
+    from tests.conftest import run_script
+    from yade_scripts import fill
+    mat_file = ROOT / "tests/reference/quick-material.toml"
+    res = run_script([ROOT / "calibration/bed.py", "--material", mat_file, "--preset", "quick", "--seed", "7",
+                      "--out", tmp_path / "bed"], tmp_path)
+    assert res.returncode == 0, res.stderr[-1500:]
+    meta = json.loads((tmp_path / "bed/meta.json").read_text())
+    cfg = fill.load_config("quick", str(mat_file))
+    b = cfg["bed"]
+    assert meta["bed"]["key"] == packing.bed_key(cfg["material"], b["length_m"], b["depth_m"], b["overfill_m"], b["seed"])
+    assert (tmp_path / "cache" / f"bed-{meta['bed']['key']}.yade.gz").exists()
+    assert meta["packing_fraction"] == pytest.approx(meta["bulk_density_kg_m3"] / cfg["material"]["particles"]["density_kg_m3"])

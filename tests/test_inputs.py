@@ -10,6 +10,7 @@ GOOD = (ROOT / "tests/reference/quick-material.toml").read_text()  # frozen: the
 FILL = ROOT / "studies/fill.py"
 SHEAR = ROOT / "calibration/direct_shear.py"
 OEDO = ROOT / "calibration/oedometer.py"
+BED = ROOT / "calibration/bed.py"
 DRIVER = ROOT / "calibration/calibrate.py"
 
 
@@ -61,7 +62,10 @@ CALIBRATION_CASES = [
     (OEDO, ["--material", "M", "--peak-stress", "100"], "--peak-stress"),
     (OEDO, ["--material", "M", "--cell-height", "1"], "--cell-height"),
     (OEDO, ["--material", "M", "--kn", "0"], "contact.kn_N_m"),
+    (BED, ["--material", "M", "--preset", "nonexistent"], "--preset"),
+    (BED, ["--material", "M", "--density", "-1"], "particles.density_kg_m3"),
     (DRIVER, ["--family", "granite"], "--family"),
+    (DRIVER, ["--bed-preset", "nonexistent"], "--bed-preset"),
     (DRIVER, ["--jobs", "0"], "--jobs"),
 ]
 
