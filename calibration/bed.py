@@ -1,6 +1,6 @@
 """The bed a fill preset rains, made for a material: its bulk density is the calibration's density target.
 
-  /usr/bin/python3 calibration/bed.py --material FILE --out DIR [--preset default] [--seed N]
+  /usr/bin/python3 calibration/bed.py --material FILE --out DIR [--preset default] [--seed N] [--fresh]
 
 Why a bed, not the oedometer sample: the corn's 778 kg/m3 is the bulk density of the rig's bin,
 rained in, and the fill's bed is rained and struck off alike (packing.make_bed), while the
@@ -29,6 +29,7 @@ LAYERS = 5
 def options(argv=None):
     ap = common.parser(__doc__.splitlines()[0])
     ap.add_argument("--preset", default="default", help="fill preset whose bed is made (default: default)")
+    ap.add_argument("--fresh", action="store_true", help="rain the bed even if it is cached (calibrate.py --verify)")
     args = common.parse(ap, argv)
     cfg = fill.load_config(args.preset, args.material)
     return args, cfg["bed"], common.material(args, cfg["material"])
@@ -42,7 +43,7 @@ def main(argv=None):
     t_wall = time.time()
     cut = bed.get("cut_from")
     info = packing.make_bed(O, mat, bed["length_m"], bed["depth_m"], bed["overfill_m"], args.seed,
-                            log=lambda *a: None, cut_from=cut and cut["length_m"])
+                            log=lambda *a: None, cache=not args.fresh, cut_from=cut and cut["length_m"])
     r, L, top = packing.radius_range(mat)[1], info["length_m"], info["surface_m"]
     edges = [3 * r + (top - 6 * r) * k / LAYERS for k in range(LAYERS + 1)][::-1]
     rows = [[hi * 1e3, lo * 1e3, packing.bulk_density(O, mat, 0.1 * L, 0.9 * L, lo, hi)]

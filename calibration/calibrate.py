@@ -129,6 +129,7 @@ class Driver:
     def __init__(self, family, base, workdir, jobs, seed, quick, slots=None, shear_test="box", bed_preset="default"):
         self.family, self.base, self.work = family, base, Path(workdir) / family
         self.bed_preset, self.bed_seed = bed_preset, fill.read_preset(bed_preset)["bed"]["seed"]
+        self.fresh_bed = False  # True: rain the bed even if the fills' cache holds it (--verify)
         self.test = SHEAR_TESTS[shear_test]
         self.jobs, self.seed, self.quick = jobs, seed, quick
         self.slots = slots or Slots(jobs)
@@ -187,7 +188,8 @@ class Driver:
         extra = ["--cell-length", "150", "--cell-height", "60", "--peak-stress", "80000"] if self.quick else []
         seeds = range(self.seed, self.seed + (1 if self.quick else OEDOMETER_SEEDS))
         d = self.folder(mat)
-        bed, *metas = self.run([("bed.py", d, ["--preset", self.bed_preset, "--seed", str(self.bed_seed)],
+        bed_args = ["--preset", self.bed_preset, "--seed", str(self.bed_seed)] + (["--fresh"] if self.fresh_bed else [])
+        bed, *metas = self.run([("bed.py", d, bed_args,
                                  f"bed_{self.bed_preset}_seed{self.bed_seed}")]
                                + [("oedometer.py", d, extra + ["--seed", str(s)], f"oedometer_seed{s}") for s in seeds])
         mean = {k: sum(m[k] for m in metas) / len(metas) for k in ("constrained_modulus_Pa", "bulk_density_kg_m3", "K0")}
@@ -305,14 +307,14 @@ def achieved_values(oed, s):
 
 
 def verify(fam, path, args):
-    """Re-run a material file's oedometer and shear tests in a fresh folder; return the largest
+    """Re-run a material file's bed (rained anew), oedometer and shear tests in a fresh folder; return the largest
     relative difference from its [calibration.achieved] values (0: reproduced to the bit)."""
     mat = materials.load(path)
     stored = mat["calibration"]["achieved"]
     test = next((k for k, t in SHEAR_TESTS.items() if t["name"] == mat["calibration"].get("shear_test")), "box")
     drv = Driver(fam, mat, Path(args.workdir) / f"verify-{datetime.datetime.now():%Y%m%d-%H%M%S}", args.jobs,
                  mat["calibration"]["seed"], args.quick, shear_test=test, bed_preset=mat["calibration"]["bed_preset"])
-    drv.stresses = mat["calibration"]["normal_stresses_Pa"]
+    drv.stresses, drv.fresh_bed = mat["calibration"]["normal_stresses_Pa"], True
     c = mat["contact"]
     trial = drv.material(c["kn_N_m"], c["friction"], mat["rolling"]["eta_roll"], mat["particles"]["density_kg_m3"])
     got = achieved_values(drv.deposits(trial), drv.shear(trial))
