@@ -9,8 +9,8 @@ oedometer's sample is seated at 1 kPa; with the same material the two packed at 
 is made exactly as `studies/fill.py --preset P --seed N` makes it (same function, same cache:
 packing.CACHE_DIR), so a fill on the calibrated material reuses it. Writes meta.json (bulk
 density over the bed's middle 80 %, packing fraction, the bed's info) and layers.csv (bulk
-density in five layers of equal depth, top first). --seed is the bed's seed (default 1, the
-default preset's; calibrate.py passes the preset's own).
+density in five layers of equal depth, top first). --seed is the bed's seed (default: the
+preset's own, as the fill's).
 """
 import os
 import sys
@@ -30,8 +30,10 @@ def options(argv=None):
     ap = common.parser(__doc__.splitlines()[0])
     ap.add_argument("--preset", default="default", help="fill preset whose bed is made (default: default)")
     ap.add_argument("--fresh", action="store_true", help="rain the bed even if it is cached (calibrate.py --verify)")
+    ap.set_defaults(seed=None)
     args = common.parse(ap, argv)
     cfg = fill.load_config(args.preset, args.material)
+    args.seed = cfg["bed"]["seed"] if args.seed is None else args.seed
     return args, cfg["bed"], common.material(args, cfg["material"])
 
 

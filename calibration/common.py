@@ -38,7 +38,8 @@ def parse(ap, argv=None):
     """Return options from the command line, or from the yade-batch table line if YADE_BATCH is
     set; the common options (seed, normal stress) are checked."""
     args = _read(ap, argv)
-    validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
+    if args.seed is not None:  # None: a script's own default (calibration/bed.py: the preset's seed)
+        validate.number("--seed", args.seed, lo=0, hi=2**31 - 1, integer=True)
     if hasattr(args, "normal_stress"):
         validate.number("--normal-stress", args.normal_stress, lo=50, hi=1e6)
     return args

@@ -53,7 +53,7 @@ def test_calibrations_bed_is_the_fills_bed(tmp_path):
     from tests.conftest import run_script
     from yade_scripts import fill
     mat_file = ROOT / "tests/reference/quick-material.toml"
-    res = run_script([ROOT / "calibration/bed.py", "--material", mat_file, "--preset", "quick", "--seed", "7",
+    res = run_script([ROOT / "calibration/bed.py", "--material", mat_file, "--preset", "quick",  # its seed 7
                       "--out", tmp_path / "bed"], tmp_path)
     assert res.returncode == 0, res.stderr[-1500:]
     meta = json.loads((tmp_path / "bed/meta.json").read_text())
