@@ -228,7 +228,7 @@ class Driver:
 
     # -- the calibration -------------------------------------------------------------------
     def trial(self, mu, eta):
-        """Run the trial of a friction and rolling coefficient; append (material, oedometer means,
+        """Run the trial of a friction and rolling coefficient; append (material, deposits (bed and oedometer means),
         shear envelope) to self.trials and return the shear envelope.
 
         Density and kn are set first: the bed and every sample are deposited alike
