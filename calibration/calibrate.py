@@ -76,8 +76,9 @@ SHEAR_TESTS = {
 "Calibration") or the periodic simple shear cell (no walls)."""
 
 CODE_HASH = hashlib.sha256(b"".join(
-    p.read_bytes() for p in [HERE / "bed.py", HERE / "direct_shear.py", HERE / "simple_shear.py", HERE / "oedometer.py", HERE / "common.py"]
-    + [HERE.parent / "yade_scripts" / f"{m}.py" for m in ("apparatus", "engines", "fill", "materials", "packing")])).hexdigest()
+    p.read_bytes() for p in [HERE / f"{m}.py" for m in ("bed", "direct_shear", "simple_shear", "oedometer", "common")]
+    + [HERE.parent / "yade_scripts" / f"{m}.py" for m in ("apparatus", "engines", "fill", "materials", "packing")]
+)).hexdigest()
 """The code a calibration run depends on: a run made by other code is never reused."""
 SHEAR_SEEDS = 2
 """Each normal stress is sheared with 2 seeds and the peak is read off their mean curve (the
@@ -194,7 +195,8 @@ class Driver:
                                + [("oedometer.py", d, extra + ["--seed", str(s)], f"oedometer_seed{s}") for s in seeds])
         mean = {k: sum(m[k] for m in metas) / len(metas) for k in ("constrained_modulus_Pa", "bulk_density_kg_m3", "K0")}
         mean["spread_M_Pa"] = max(m["constrained_modulus_Pa"] for m in metas) - min(m["constrained_modulus_Pa"] for m in metas)
-        return dict(mean, bed_bulk_density_kg_m3=bed["bulk_density_kg_m3"], bed_packing_fraction=bed["packing_fraction"])
+        return dict(mean, bed_bulk_density_kg_m3=bed["bulk_density_kg_m3"],
+                    bed_packing_fraction=bed["packing_fraction"])
 
     def shear(self, mat):
         """Return the Mohr-Coulomb angles and dilatancy of the seed-mean shear curves at every normal stress."""
@@ -228,8 +230,8 @@ class Driver:
 
     # -- the calibration -------------------------------------------------------------------
     def trial(self, mu, eta):
-        """Run the trial of a friction and rolling coefficient; append (material, deposits (bed and oedometer means),
-        shear envelope) to self.trials and return the shear envelope.
+        """Run the trial of a friction and rolling coefficient; append (material, deposits (bed and
+        oedometer means), shear envelope) to self.trials and return the shear envelope.
 
         Density and kn are set first: the bed and every sample are deposited alike
         (packing.make_bed, apparatus.DEPOSIT), so the bed's bulk density is proportional to the
@@ -241,8 +243,8 @@ class Driver:
         for rounds in range(1, 5):
             mat = self.material(self.kn, mu, eta, self.rho)
             oed = self.deposits(mat)
-            self.log("oedometer", mat, M_Pa=oed["constrained_modulus_Pa"], bulk_density_kg_m3=oed["bed_bulk_density_kg_m3"],
-                     oedometer_bulk_density_kg_m3=oed["bulk_density_kg_m3"])
+            self.log("oedometer", mat, M_Pa=oed["constrained_modulus_Pa"],
+                     bulk_density_kg_m3=oed["bed_bulk_density_kg_m3"], oedometer_bulk_density_kg_m3=oed["bulk_density_kg_m3"])
             m_ratio = oed["constrained_modulus_Pa"] / TARGETS["M_Pa"]
             rho_ratio = oed["bed_bulk_density_kg_m3"] / TARGETS["bulk_density_kg_m3"]
             if rounds == 4 or (abs(m_ratio - 1) < TOL["M_rel"] and abs(rho_ratio - 1) < TOL["rho_rel"]):
@@ -303,7 +305,8 @@ def achieved_values(oed, s):
                 phi_free_fit_deg=s["phi_free_fit_deg"], cohesion_free_fit_Pa=s["cohesion_free_fit_Pa"],
                 M_Pa=oed["constrained_modulus_Pa"], E_Pa=oed["constrained_modulus_Pa"] * TARGETS["E_Pa"] / TARGETS["M_Pa"],
                 K0=oed["K0"], bulk_density_kg_m3=oed["bed_bulk_density_kg_m3"],
-                bed_packing_fraction=oed["bed_packing_fraction"], oedometer_bulk_density_kg_m3=oed["bulk_density_kg_m3"])
+                bed_packing_fraction=oed["bed_packing_fraction"],
+                oedometer_bulk_density_kg_m3=oed["bulk_density_kg_m3"])
 
 
 def verify(fam, path, args):
