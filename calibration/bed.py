@@ -46,13 +46,13 @@ def main(argv=None):
     cut = bed.get("cut_from")
     info = packing.make_bed(O, mat, bed["length_m"], bed["depth_m"], bed["overfill_m"], args.seed,
                             log=lambda *a: None, cache=not args.fresh, cut_from=cut and cut["length_m"])
-    r, L, top = packing.radius_range(mat)[1], info["length_m"], info["surface_m"]
-    edges = [3 * r + (top - 6 * r) * k / LAYERS for k in range(LAYERS + 1)][::-1]
-    rows = [[hi * 1e3, lo * 1e3, packing.bulk_density(O, mat, 0.1 * L, 0.9 * L, lo, hi)]
+    x_lo, x_hi, y_lo, y_hi = packing.density_window(mat, info["length_m"], info["surface_m"])
+    edges = [y_hi - (y_hi - y_lo) * k / LAYERS for k in range(LAYERS + 1)]
+    rows = [[hi * 1e3, lo * 1e3, packing.bulk_density(O, mat, x_lo, x_hi, lo, hi)]
             for hi, lo in zip(edges[:-1], edges[1:])]
     records.write_csv(out / "layers.csv", ["y_top_mm", "y_bottom_mm", "bulk_density_kg_m3"], rows)
     rho = info["bulk_density_kg_m3"]
-    meta = dict(kind="bed", material=mat, preset=args.preset, seed=args.seed, bed=info, grains=info["grains"],
+    meta = dict(kind="bed", material=mat, preset=args.preset, seed=args.seed, bed=info,
                 bulk_density_kg_m3=rho, packing_fraction=rho / mat["particles"]["density_kg_m3"],
                 yade_version=runtime.yade_version(), git_revision=records.git_revision(),
                 wall_s=time.time() - t_wall, complete=True)

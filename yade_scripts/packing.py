@@ -177,6 +177,13 @@ def bulk_density(O, mat, x_lo, x_hi, y_lo, y_hi):
     return mass / ((x_hi - x_lo) * (y_hi - y_lo) * materials.thickness(mat))
 
 
+def density_window(mat, length, surface):
+    """Return (x_lo, x_hi, y_lo, y_hi) (m) of a bed's bulk density: its middle 80 % in length, from
+    3 r_max above the floor to 3 r_max below its mean surface (clear of walls and surface grains)."""
+    r = radius_range(mat)[1]
+    return 0.1 * length, 0.9 * length, 3 * r, surface - 3 * r
+
+
 def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True, cut_from=None):
     """Build (or load from the cache, unless cache=False) a bed rained into a box of `length`
     x (3 depth) to `depth` + `overfill` (m), settled, struck off flat at `depth` and settled again;
@@ -254,7 +261,7 @@ def _resettle(O, mat, length, depth, n, log):
     r = radius_range(mat)[1]
     surf = surface_height(O, 4 * r, length - 4 * r)
     return dict(grains=n, length_m=length, depth_m=depth, surface_m=surf,
-                bulk_density_kg_m3=bulk_density(O, mat, 0.1 * length, 0.9 * length, 3 * r, surf - 3 * r),
+                bulk_density_kg_m3=bulk_density(O, mat, *density_window(mat, length, surf)),
                 settle_time_s=t_settle, settle_unbalanced=unb, settle_ke_ratio=ke, settle_criterion=SETTLE)
 
 
