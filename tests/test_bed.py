@@ -62,3 +62,22 @@ def test_calibrations_bed_is_the_fills_bed(tmp_path):
     assert meta["bed"]["key"] == packing.bed_key(cfg["material"], b["length_m"], b["depth_m"], b["overfill_m"], b["seed"])
     assert (tmp_path / "cache" / f"bed-{meta['bed']['key']}.yade.gz").exists()
     assert meta["packing_fraction"] == pytest.approx(meta["bulk_density_kg_m3"] / cfg["material"]["particles"]["density_kg_m3"])
+
+
+def test_bed_stress_carries_the_weight_above(yade_O, tmp_path, monkeypatch):
+    """recorders.window_stress: in a settled bed the vertical Love-Weber stress of a window is the
+    weight of bed above its middle. Measured 1.08 times it here, where the grains are a fifth of the
+    window's height, and 1.00-1.02 in the default bed's five layers of 7 grains each
+    (calibration/bed.py); tolerance 15 %, as the coarse grains at the window's edges count whole.
+    A stress off by the thickness or of the wrong sign fails by far."""
+    from yade_scripts import recorders
+    monkeypatch.setattr(packing, "CACHE_DIR", tmp_path)
+    mat = materials.load(ROOT / "tests/reference/quick-material.toml")
+    mat["particles"]["d_mean_m"] = 0.02
+    info = packing.make_bed(yade_O, mat, 0.8, 0.16, 0.032, seed=3, log=lambda *a: None)
+    x_lo, x_hi, y_lo, y_hi = packing.density_window(mat, 0.8, info["surface_m"])
+    s = recorders.window_stress(yade_O, materials.thickness(mat), x_lo, x_hi, y_lo, y_hi)
+    weight = info["bulk_density_kg_m3"] * 9.81 * (info["surface_m"] - 0.5 * (y_lo + y_hi))
+    assert s["syy_Pa"] == pytest.approx(weight, rel=0.15)
+    assert 0.3 < s["sxx_Pa"] / s["syy_Pa"] < 1.5  # at rest: between active and passive, not tension
+    assert 2.5 < s["coordination"] < 4.5  # a settled frictional 2D packing (isostatic: 3)

@@ -62,3 +62,28 @@ def stable(O, ids, ke_limit_J, y_floor):
     if min(ys) < y_floor:
         return f"grains fell through the bed floor (y = {min(ys):.3f} m)"
     return None
+
+
+def window_stress(O, t, x_lo, x_hi, y_lo, y_hi):
+    """Return the Love-Weber stress (Pa, compression positive) of the window x_lo..x_hi, y_lo..y_hi
+    (m) and its grains' mean number of contacts: dict sxx_Pa, syy_Pa, sxy_Pa, coordination.
+
+    Sum over the contacts whose contact point lies in the window of -f (x_c - x_p) for each grain p
+    of the contact (f the force on p), over the window's area x t (the 2D convention: force /
+    (length x t)). Contacts that straddle the window's edges count whole, so the window should be
+    many grains across."""
+    s = np.zeros((2, 2))
+    contacts = {}
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        c = np.array(i.geom.contactPoint)[:2]
+        f = np.array(i.phys.normalForce)[:2] + np.array(i.phys.shearForce)[:2]  # on id2; -f on id1
+        for body_id, force in ((i.id1, -f), (i.id2, f)):
+            contacts[body_id] = contacts.get(body_id, 0) + 1
+            if x_lo <= c[0] <= x_hi and y_lo <= c[1] <= y_hi:
+                s -= np.outer(force, c - np.array(O.bodies[body_id].state.pos)[:2])
+    s /= (x_hi - x_lo) * (y_hi - y_lo) * t
+    inside = [b.id for b in O.bodies if b.dynamic and x_lo <= b.state.pos[0] <= x_hi and y_lo <= b.state.pos[1] <= y_hi]
+    return dict(sxx_Pa=s[0, 0], syy_Pa=s[1, 1], sxy_Pa=0.5 * (s[0, 1] + s[1, 0]),
+                coordination=sum(contacts.get(k, 0) for k in inside) / max(len(inside), 1))
