@@ -23,8 +23,9 @@ bed preparation from boundaries, and how near the disturbed zone at the end (PDR
 to the floor and to the far end wall. Writes <out>/domain-size.csv
 and <out>/domain-size.json (records only are read; the fills live in --runs and resume, see
 studies/batch.py; the larger beds run first, so the two cores finish together). --pool runs no
-fill: it fits the draft of every fill in stored tables on bed length and depth (least squares),
-to separate the two boundaries over checks made on different default beds.
+fill: it fits the draft of every fill in stored tables on bed length and depth (least squares,
+an intercept per table), to separate the two boundaries over checks made with different
+materials and default beds.
 """
 import json
 import math
@@ -72,44 +73,51 @@ def row(preset, folder):
 
 def boundary_effects(tables):
     """Return the pooled fit of the mean draft over 600-800 mm on bed length and depth over stored
-    domain tables (one speed, code and material): dict with the relative change per 25 % of the
-    smallest bed's length and per 25 % of its depth (of the pooled mean draft), their standard
-    errors, the residual sd (N) and each bed's drafts (N). Every larger bed is also deeper in
-    `domain-large`, so the two effects are only as separate as the tables' beds make them."""
+    domain tables (one speed), each table with its own intercept (its material, code and beds'
+    preparation may differ; the tables share the boundaries' relative effect): dict with the
+    relative change per 25 % of the smallest bed's length and per 25 % of its depth (of the pooled
+    mean draft), their standard errors, the residual sd (N), each bed size's drafts (N) and the
+    steps between beds of one table that differ in one size. Only contrasts within a table inform
+    the fit, so length and depth are only as separate as the tables' beds make them."""
     for t in tables:
         if not (Path(t).is_file() and Path(t).with_suffix(".json").is_file()):
             raise validate.InputError(f"--pool: {t} is not a domain table with its .json beside it")
-    rows = pd.concat([pd.read_csv(t) for t in tables], ignore_index=True)
-    speeds = {json.loads(Path(t).with_suffix(".json").read_text())["speed_mm_s"] for t in tables}
+    rows = pd.concat([pd.read_csv(t).assign(table=Path(t).stem) for t in tables], ignore_index=True)
+    # a table made before the --speed option has no speed_mm_s: it ran at the presets' speed (None)
+    speeds = {json.loads(Path(t).with_suffix(".json").read_text()).get("speed_mm_s") for t in tables}
     if len(speeds) > 1:
         raise validate.InputError(f"--pool: the tables were dragged at different speeds {sorted(speeds, key=str)}; pool one speed")
-    groups = {k: g.mean_draft_N_600_800.to_numpy() for k, g in rows.groupby(["length_m", "depth_m"])}
-    beds = {f"{L}x{D}": sorted(v.tolist()) for (L, D), v in groups.items()}
-    if len(beds) < 3:
-        raise validate.InputError("--pool: the tables hold fewer than 3 bed sizes; a length and a depth effect need 3")
+    names = list(dict.fromkeys(rows.table))
+    x = np.column_stack([(rows.table == n).to_numpy(float) for n in names] + [rows.length_m, rows.depth_m])
+    if np.linalg.matrix_rank(x) < x.shape[1]:
+        raise validate.InputError("--pool: within the tables, bed length and depth do not vary apart (each table "
+                                  "has its own intercept); add a table whose beds differ in one size only")
     y = rows.mean_draft_N_600_800.to_numpy()
-    coef, cov, resid_sd = least_squares(np.column_stack([np.ones(len(rows)), rows.length_m, rows.depth_m]), y)
-    fit = dict(residual_sd_N=resid_sd, mean_draft_N=float(y.mean()), beds=beds, one_size_steps=one_size_steps(groups))
+    coef, cov, resid_sd = least_squares(x, y)
+    beds = {f"{L}x{D}": sorted(g.tolist()) for (L, D), g in rows.groupby(["length_m", "depth_m"]).mean_draft_N_600_800}
+    fit = dict(residual_sd_N=resid_sd, mean_draft_N=float(y.mean()), beds=beds, one_size_steps=one_size_steps(rows))
     # relative change per 25 % of the smallest bed's length, depth and both (the criterion's larger bed)
-    steps = {"length": np.array([0, 1, 0]), "depth": np.array([0, 0, 1]), "both": np.array([0, 1, 1])}
-    scale = np.array([0, 0.25 * rows.length_m.min(), 0.25 * rows.depth_m.min()]) / y.mean()
-    for name, pick in steps.items():
-        w = pick * scale
+    steps = {"length": (0, 1, 0), "depth": (0, 0, 1), "both": (0, 1, 1)}
+    scale = np.array([0.25 * rows.length_m.min(), 0.25 * rows.depth_m.min()]) / y.mean()
+    for name, (_, dl, dd) in steps.items():
+        w = np.concatenate([np.zeros(len(names)), np.array([dl, dd]) * scale])
         fit[f"change_per_25pc_{name}"], fit[f"change_per_25pc_{name}_se"] = float(w @ coef), float(np.sqrt(w @ cov @ w))
     return fit
 
 
-def one_size_steps(groups):
-    """Return {"LxD -> L'xD'": (change, standard error, 95 % half width)} of the mean draft over
-    600-800 mm between every two beds of {(length, depth): drafts} that differ in length only or in
-    depth only (unpaired: postproc.stats.ratio_interval; fills that share grains count as
-    independent, which overstates the error of their difference)."""
+def one_size_steps(rows):
+    """Return {"TABLE: LxD -> L'xD'": (change, standard error, 95 % half width)} of the mean draft
+    over 600-800 mm between every two beds of one table that differ in length only or in depth only
+    (unpaired: postproc.stats.ratio_interval; fills that share grains count as independent, which
+    overstates the error of their difference)."""
     steps = {}
-    for (L, D), a in groups.items():
-        for (L2, D2), b in groups.items():
-            if (L2 > L and D2 == D) or (D2 > D and L2 == L):
-                ratio, se, half = ratio_interval(a, b)
-                steps[f"{L}x{D} -> {L2}x{D2}"] = (ratio - 1, se, half)
+    for name, table in rows.groupby("table", sort=False):
+        groups = {k: g.to_numpy() for k, g in table.groupby(["length_m", "depth_m"]).mean_draft_N_600_800}
+        for (L, D), a in groups.items():
+            for (L2, D2), b in groups.items():
+                if (L2 > L and D2 == D) or (D2 > D and L2 == L):
+                    ratio, se, half = ratio_interval(a, b)
+                    steps[f"{name}: {L}x{D} -> {L2}x{D2}"] = (ratio - 1, se, half)
     return steps
 
 

@@ -86,28 +86,31 @@ def test_least_squares_recovers_a_plane_and_its_scatter():
 
 def test_domain_pool_fits_length_and_depth_from_stored_tables(tmp_path):
     """studies/domain_study.py --pool: a draft that grows with length only gives a length effect
-    of 25 % x length x slope / mean draft and no depth effect; tables at two speeds are refused."""
+    of 25 % x length x slope / mean draft and no depth effect, whatever each table's own offset
+    (another material); tables at two speeds, or whose beds never differ in one size, are refused."""
     from studies.domain_study import boundary_effects
     from yade_scripts.validate import InputError
-    beds = [(1.7, 0.375), (1.7, 0.45), (2.125, 0.46875), (2.125, 0.5625)]
-    rows = [dict(length_m=L, depth_m=D, seed=s, mean_draft_N_600_800=40.0 + 20.0 * L + (-0.5, 0.5)[s])
-            for L, D in beds for s in (0, 1)]
-    for name, part, speed in (("a", rows[:4], None), ("b", rows[4:], None), ("c", rows[4:], 50.0)):
-        pd.DataFrame(part).to_csv(tmp_path / f"{name}.csv", index=False)
-        (tmp_path / f"{name}.json").write_text(json.dumps(dict(speed_mm_s=speed)))
+    tables = {"a": ([(1.7, 0.375), (2.125, 0.46875)], 0.0), "b": ([(1.7, 0.375), (2.125, 0.375)], 5.0),
+              "c": ([(1.7, 0.375), (2.125, 0.375)], 0.0)}
+    rows = {}
+    for name, (beds, offset) in tables.items():
+        rows[name] = [dict(length_m=L, depth_m=D, seed=s, mean_draft_N_600_800=40.0 + offset + 20.0 * L + (-0.5, 0.5)[s])
+                      for L, D in beds for s in (0, 1)]
+        pd.DataFrame(rows[name]).to_csv(tmp_path / f"{name}.csv", index=False)
+        (tmp_path / f"{name}.json").write_text(json.dumps(dict(speed_mm_s=50.0 if name == "c" else None)))
     fit = boundary_effects([tmp_path / "a.csv", tmp_path / "b.csv"])
-    mean = np.mean([r["mean_draft_N_600_800"] for r in rows])
+    mean = np.mean([r["mean_draft_N_600_800"] for r in rows["a"] + rows["b"]])
     assert math.isclose(fit["change_per_25pc_length"], 0.25 * 1.7 * 20.0 / mean, rel_tol=1e-9)
     assert abs(fit["change_per_25pc_depth"]) < 1e-9
     # the criterion's bed, 25 % longer and deeper: the sum, its error from the fit's covariance
     assert math.isclose(fit["change_per_25pc_both"], fit["change_per_25pc_length"] + fit["change_per_25pc_depth"])
-    assert abs(fit["change_per_25pc_length_se"] - fit["change_per_25pc_depth_se"]) < fit["change_per_25pc_both_se"] \
-        < fit["change_per_25pc_length_se"] + fit["change_per_25pc_depth_se"]
-    assert math.isclose(fit["residual_sd_N"], math.sqrt(8 * 0.25 / 5), rel_tol=1e-9)
-    # beds that differ in one size only: here in depth only, and the draft does not depend on it
-    assert set(fit["one_size_steps"]) == {"1.7x0.375 -> 1.7x0.45", "2.125x0.46875 -> 2.125x0.5625"}
-    assert all(abs(change) < 1e-12 for change, se, half in fit["one_size_steps"].values())
-    for bad in ([tmp_path / "a.csv", tmp_path / "c.csv"], [tmp_path / "a.csv", tmp_path / "missing.csv"]):
+    assert fit["change_per_25pc_both_se"] < fit["change_per_25pc_length_se"] + fit["change_per_25pc_depth_se"]
+    assert math.isclose(fit["residual_sd_N"], math.sqrt(8 * 0.25 / 4), rel_tol=1e-9)  # 8 fills, 4 coefficients
+    # beds of one table that differ in one size only: table b's, in length
+    assert list(fit["one_size_steps"]) == ["b: 1.7x0.375 -> 2.125x0.375"]
+    assert math.isclose(fit["one_size_steps"]["b: 1.7x0.375 -> 2.125x0.375"][0], (45 + 20 * 2.125) / (45 + 20 * 1.7) - 1)
+    for bad in ([tmp_path / "a.csv", tmp_path / "c.csv"], [tmp_path / "a.csv", tmp_path / "missing.csv"],
+                [tmp_path / "a.csv"]):
         with pytest.raises(InputError, match="--pool"):
             boundary_effects(bad)
 
