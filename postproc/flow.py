@@ -44,11 +44,21 @@ def pdr_zones(pdr, moving=0.5, still=0.1):
                 shear_zone_area_m2=float(area[(pdr.pdr >= still) & (pdr.pdr < moving)].sum()))
 
 
-def disturbed_gaps(pdr, length_mm, still=0.1):
+DISTURBED_NTH = 5
+"""disturbed_gaps reads the zone's edge at its 5th grain nearest a boundary: one or two loose
+grains at a wall are rattlers, not flow (default seed 4 at 800 mm: two grains 4 mm from the end
+wall at PDR 0.40 and 0.46, the 354 others within 100 mm of it at a median of 0.001)."""
+
+
+def disturbed_gaps(pdr, length_mm, still=0.1, nth=DISTURBED_NTH):
     """Return the gaps (mm) between the disturbed zone (grains with PDR >= still) and the bed's
-    floor (y = 0) and far end wall (x = length_mm): how near the flow comes to the boundaries."""
+    floor (y = 0) and far end wall (x = length_mm), each at the zone's nth grain nearest that
+    boundary (NaN if fewer grains moved): how near the flow comes to the boundaries."""
     moved = pdr[pdr.pdr >= still]
-    return dict(floor_gap_mm=float(moved.y_mm.min()), wall_gap_mm=float(length_mm - moved.x_mm.max()))
+    if len(moved) < nth:
+        return dict(floor_gap_mm=math.nan, wall_gap_mm=math.nan)
+    return dict(floor_gap_mm=float(np.sort(moved.y_mm)[nth - 1]),
+                wall_gap_mm=float(length_mm - np.sort(moved.x_mm)[-nth]))
 
 
 def shear_band_angle(pdr, tip_x_mm, tip_y_mm, still=0.1):

@@ -32,6 +32,13 @@ def test_disturbed_gaps_are_the_distances_of_the_moving_grains_to_floor_and_end_
     snap = lattice(5.0, 1000.0, 300.0)
     box = (snap.x_mm > 300) & (snap.x_mm < 700) & (snap.y_mm > 120)  # grain centres 305-695, 125-295 mm
     pdr = snap.assign(pdr=np.where(box, 0.5, 0.05))  # the rest moved, but less than the 0.1 threshold
+    assert disturbed_gaps(pdr, 1000.0, nth=1) == dict(floor_gap_mm=125.0, wall_gap_mm=305.0)
+    # two rattlers at the floor and at the wall do not read as the zone: its 5th nearest grain does
+    loose = pdr.index[(pdr.y_mm == 5.0) & (pdr.x_mm.isin([495.0, 505.0]))].tolist() + \
+        pdr.index[(pdr.x_mm == 995.0) & (pdr.y_mm.isin([15.0, 25.0]))].tolist()
+    pdr.loc[loose, "pdr"] = 0.45
+    assert disturbed_gaps(pdr, 1000.0, nth=1) == dict(floor_gap_mm=5.0, wall_gap_mm=5.0)
+    # the lattice has 39 grains in a row of the box: its 5th nearest are still in the bottom row / last column
     assert disturbed_gaps(pdr, 1000.0) == dict(floor_gap_mm=125.0, wall_gap_mm=305.0)
 
 
