@@ -62,9 +62,7 @@ def main(argv=None):
     from yade import O
     from yade_scripts import packing
     t_wall = time.time()
-    cut = bed.get("cut_from")
-    info = packing.make_bed(O, mat, bed["length_m"], bed["depth_m"], bed["overfill_m"], args.seed,
-                            log=lambda *a: None, cache=not args.fresh, cut_from=cut and cut["length_m"])
+    info = packing.bed_of(O, mat, bed, args.seed, log=lambda *a: None, cache=not args.fresh)
     x_lo, x_hi, y_lo, y_hi = packing.density_window(mat, info["length_m"], info["surface_m"])
     edges = [y_hi - (y_hi - y_lo) * k / LAYERS for k in range(LAYERS + 1)]
     rho = info["bulk_density_kg_m3"]

@@ -43,7 +43,7 @@ from postproc.stats import least_squares, paired_ratio_interval, ratio_interval 
 from studies import batch  # noqa: E402
 from yade_scripts import records, validate  # noqa: E402
 
-LARGER = ("domain-large", "domain-long", "domain-deep")
+LARGER = ("domain-large", "domain-long", "domain-deep", "domain-large-top-lift")
 CUT = {"domain-long": "default-cut-long"}  # the default bed cut from a larger one (only the length is cut)
 MATERIAL = ROOT / "calibration/materials/corn-no-rolling.toml"  # the default preset's
 WINDOW_MM = (600, 800)

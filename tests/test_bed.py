@@ -81,3 +81,25 @@ def test_bed_stress_carries_the_weight_above(yade_O, tmp_path, monkeypatch):
     assert s["syy_Pa"] == pytest.approx(weight, rel=0.15)
     assert 0.3 < s["sxx_Pa"] / s["syy_Pa"] < 1.5  # at rest: between active and passive, not tension
     assert 2.5 < s["coordination"] < 4.5  # a settled frictional 2D packing (isostatic: 3)
+
+
+def test_bed_rained_in_two_lifts_is_flat_at_its_depth(yade_O, tmp_path, monkeypatch):
+    """make_bed's top_lift: the lower lift settles first, the top lift is rained onto it; the bed is
+    struck off flat at its depth as a bed of one lift, with the same density, under its own cache
+    key. Tolerance 4 %: on these 300 coarse grains, two lifts against one measured -3.1 to +2.8 %
+    over seeds 1-4 (mean -1 %), the scatter of two packings."""
+    monkeypatch.setattr(packing, "CACHE_DIR", tmp_path)
+    mat = materials.load(ROOT / "tests/reference/quick-material.toml")
+    mat["particles"]["d_mean_m"] = d = 0.02
+    length, depth = 0.8, 0.16
+    quiet = dict(log=lambda *a: None)
+    one = packing.make_bed(yade_O, mat, length, depth, 0.032, seed=3, **quiet)
+    two = packing.make_bed(yade_O, mat, length, depth, 0.032, seed=3, top_lift=0.1, **quiet)  # +2.8 %
+    tops = packing.column_tops(yade_O, 2 * d, length - 2 * d)
+    assert two["key"] != one["key"] and two["struck_off"] > 0
+    assert max(tops) <= depth + 1e-9 and min(tops) >= depth - 2 * d
+    assert two["bulk_density_kg_m3"] == pytest.approx(one["bulk_density_kg_m3"], rel=0.04)
+    # the lower lift's grains (the first rained) stay in the bottom: a bed of one lift mixes them
+    first = sorted(b.id for b in packing.grains(yade_O))[:two["lower_lift_grains"]]
+    assert two["lower_lift_grains"] > 50
+    assert max(yade_O.bodies[i].state.pos[1] for i in first) < depth - 0.1 + 2 * d

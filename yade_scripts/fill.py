@@ -28,7 +28,7 @@ PRESETS = ROOT / "studies" / "presets"
 SECTIONS = {
     "material": None,
     "particles": {"d_mean_m", "d_spread"},
-    "bed": {"length_m", "depth_m", "overfill_m", "seed", "cut_from"},
+    "bed": {"length_m", "depth_m", "overfill_m", "seed", "cut_from", "top_lift_m"},
     "bucket": set(bucket_mod.DEFAULTS),
     "motion": {"mode", "speed_m_s", "start_x_m", "engage_m", "dig_angle_deg", "max_depth_m",
                "effective_weight_N", "bucket_mass_kg", "path_file", "slow_from_m", "slow_speed_m_s"},
@@ -65,7 +65,8 @@ def load_config(preset="default", material=None, overrides=None):
     if parent is not None:
         # the bed of the preset `parent` (same material, depth, overfill and seed), cut to this length
         pbed = read_preset(v.choice("bed.cut_from", parent, preset_names()))
-        if any(pbed["bed"][k] != cfg["bed"][k] for k in ("depth_m", "overfill_m")) or "cut_from" in pbed["bed"] \
+        if any(pbed["bed"].get(k) != cfg["bed"].get(k) for k in ("depth_m", "overfill_m", "top_lift_m")) \
+                or "cut_from" in pbed["bed"] \
                 or pbed.get("particles") != cfg.get("particles"):
             raise v.InputError(f"bed.cut_from: preset {parent}'s bed is not this one's made longer "
                                "(only the length may differ)")
@@ -92,6 +93,8 @@ def check_config(cfg):
     v.number("bed.depth_m", bed["depth_m"], lo=8 * d, hi=5.0)
     v.number("bed.overfill_m", bed["overfill_m"], lo=d, hi=bed["depth_m"])
     v.number("--seed", bed["seed"], lo=0, hi=2**31 - 1, integer=True)
+    if "top_lift_m" in bed:
+        v.number("bed.top_lift_m", bed["top_lift_m"], lo=8 * d, hi=bed["depth_m"] - 2 * d)
     if "cut_from" in bed:
         v.number("bed.length_m", bed["length_m"], lo=20 * d, hi=bed["cut_from"]["length_m"], hi_open=True)
     v.choice("motion.mode", mo["mode"], ("path", "free"))
@@ -148,9 +151,7 @@ class FillRun:
         """Make the bed (cached), place the bucket with the tooth engaged, install the engines."""
         from yade import O
         bed, mo = self.cfg["bed"], self.cfg["motion"]
-        cut = bed.get("cut_from")
-        self.bed = packing.make_bed(O, self.mat, bed["length_m"], bed["depth_m"], bed["overfill_m"], bed["seed"],
-                                    log=self.log, cut_from=cut and cut["length_m"])
+        self.bed = packing.bed_of(O, self.mat, bed, log=self.log)
         x0 = mo["start_x_m"]
         # the levelled bed's mean surface (column tops over the whole bed): a local measure near
         # the start scatters by 1-2 mm, and 1 mm of cut depth is about 2.4 % of the draft

@@ -25,6 +25,8 @@ after the rain, 1290 against 1285 grains struck off, surface 368.4 against 369.4
 782 against 783 kg/m3 (1.2: 13 104 steps, 786 kg/m3: no faster, as the rain then takes longer
 to settle)."""
 
+BASE_SEED_OFFSET = 1_000_000
+"""Seed offset of the lower lift of a bed rained in two (make_bed's top_lift)."""
 RAIN_FRACTION = 0.5
 """Packing fraction of the loose cloud that is rained (the highest grains fall about 0.6 x the
 rained depth). Default bed at dt_safety 1.0: a cloud at 0.35 (fall about 1.3 x the depth) took
@@ -100,9 +102,9 @@ def add_box_walls(O, steel_id, walls, t):
             for x, y, hx, hy in walls]
 
 
-def bed_key(mat, length, depth, overfill, seed, cut_from=None):
-    """Return the hash of everything that makes a bed: material, size, seed, criterion, code, YADE
-    and, for a bed cut from a longer one, that bed's length."""
+def bed_key(mat, length, depth, overfill, seed, cut_from=None, top_lift=None):
+    """Return the hash of everything that makes a bed: material, size, seed, criterion, code, YADE,
+    for a bed cut from a longer one that bed's length, and the top lift of a bed rained in two."""
     from .runtime import yade_version
     src = b"".join(Path(m.__file__).read_bytes() for m in (materials, engines)) + Path(__file__).read_bytes()
     spec = {k: mat[k] for k in ("contact", "rolling", "particles")}
@@ -110,6 +112,8 @@ def bed_key(mat, length, depth, overfill, seed, cut_from=None):
                 code=hashlib.sha256(src).hexdigest())
     if cut_from is not None:
         spec["cut_from_length_m"] = cut_from
+    if top_lift is not None:
+        spec["top_lift_m"] = top_lift
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -179,16 +183,31 @@ def bulk_density(O, mat, x_lo, x_hi, y_lo, y_hi):
 
 def density_window(mat, length, surface):
     """Return (x_lo, x_hi, y_lo, y_hi) (m) of a bed's bulk density: its middle 80 % in length, from
-    3 r_max above the floor to 3 r_max below its mean surface (clear of walls and surface grains)."""
+    3 mean radii above the floor to 3 below its mean surface (clear of walls and surface grains)."""
     r = radius_range(mat)[1]
     return 0.1 * length, 0.9 * length, 3 * r, surface - 3 * r
 
 
-def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True, cut_from=None):
+def bed_of(O, mat, bed, seed=None, log=print, cache=True):
+    """Return make_bed's info for a preset's [bed] table (fill.check_config's), with its own seed
+    unless `seed` is given."""
+    cut = bed.get("cut_from")
+    return make_bed(O, mat, bed["length_m"], bed["depth_m"], bed["overfill_m"], bed["seed"] if seed is None else seed,
+                    log=log, cache=cache, cut_from=cut and cut["length_m"], top_lift=bed.get("top_lift_m"))
+
+
+def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True, cut_from=None, top_lift=None):
     """Build (or load from the cache, unless cache=False) a bed rained into a box of `length`
     x (3 depth) to `depth` + `overfill` (m), settled, struck off flat at `depth` and settled again;
     or, with cut_from = the length (m) of a longer bed, that bed (same material, depth, overfill
     and seed) cut to `length` (cut_bed).
+
+    With top_lift (m, < depth) the bed is rained in two lifts: its lower depth - top_lift first
+    (seeded seed + BASE_SEED_OFFSET), settled, then top_lift + overfill from the same cloud as a
+    bed top_lift deep of this seed, rained onto it. So the grains that end in the layer the tooth
+    cuts fall as far as in that shallower bed: a deeper bed changes the floor's distance, not the
+    grains' fall (the cloud is 1.6 x as deep as what it fills, so a grain falls about 0.6 x its
+    final height above the lift's base: RAIN_FRACTION).
 
     Why the strike-off: rained and settled as it falls, a surface domes by +-10
     mm and drops by up to 40 mm within 0.3 m of the end walls, more in a longer and deeper bed
@@ -201,14 +220,15 @@ def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True, cut_f
     The number of grains rained fills depth + overfill (m) at a packing fraction of 0.82. Returns a dict with
     grain and steel material ids, wall ids, surface height, bulk density and the cache key.
     """
-    key = bed_key(mat, length, depth, overfill, seed, cut_from)
+    key = bed_key(mat, length, depth, overfill, seed, cut_from, top_lift)
     path = CACHE_DIR / f"bed-{key}.yade.gz"
     info_path = path.with_suffix(".json")
     if not (cache and path.exists() and info_path.exists()):
         if cut_from is None:
-            info = _settle_bed(O, mat, length, depth, overfill, seed, log)
+            info = _settle_bed(O, mat, length, depth, overfill, seed, log, top_lift)
         else:
-            info = cut_bed(O, mat, length, make_bed(O, mat, cut_from, depth, overfill, seed, log, cache), log)
+            parent = make_bed(O, mat, cut_from, depth, overfill, seed, log, cache, top_lift=top_lift)
+            info = cut_bed(O, mat, length, parent, log)
         info["key"] = key
         CACHE_DIR.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".tmp-{os.getpid()}-" + path.name)  # two fills may make one bed at once
@@ -224,16 +244,22 @@ def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True, cut_f
     return info
 
 
-def _settle_bed(O, mat, length, depth, overfill, seed, log):
-    """Rain and settle the bed; return its info dict (without the cache key)."""
+def _settle_bed(O, mat, length, depth, overfill, seed, log, top_lift=None):
+    """Rain and settle the bed (in two lifts with top_lift: make_bed); return its info dict
+    (without the cache key)."""
     O.reset()
     grain_id, steel_id = materials.add_to_scene(O, mat)
     t = materials.thickness(mat)
     r = radius_range(mat)[1]
     walls = add_box_walls(O, steel_id, box_walls(mat, length, depth), t)
-    n = len(rain(O, mat, grain_id, 0.0, length, 0.0, depth + overfill, seed))
     O.engines = engines.standard(mat, grain_id, steel_id)
     O.dt = stable_dt(mat, SETTLE["dt_safety"])
+    lower, y0, lift = 0, 0.0, depth + overfill
+    if top_lift is not None:
+        lower = len(rain(O, mat, grain_id, 0.0, length, 0.0, depth - top_lift, seed + BASE_SEED_OFFSET))
+        settle(O, lower, mat, log)
+        y0, lift = max(column_tops(O, 0.0, length)), top_lift + overfill
+    n = lower + len(rain(O, mat, grain_id, 0.0, length, y0, lift, seed))
     settle(O, n, mat, log)
     lowest = min(column_tops(O, 4 * r, length - 4 * r))
     if lowest < depth:
@@ -241,6 +267,8 @@ def _settle_bed(O, mat, length, depth, overfill, seed, log):
                            f"(raise bed.overfill_m, now {overfill})")
     struck = strike_off(O, depth)
     info = dict(struck_off=struck, overfill_m=overfill, seed=seed, grain_mat=grain_id, steel_mat=steel_id, walls=walls)
+    if top_lift is not None:
+        info.update(top_lift_m=top_lift, lower_lift_grains=lower)
     info.update(_resettle(O, mat, length, depth, n - struck, log))
     log(f"bed: {info['grains']} grains ({struck} struck off) settled in {info['settle_time_s']:.2f} s simulated "
         f"(unbalanced {info['settle_unbalanced']:.3g}, ke ratio {info['settle_ke_ratio']:.2g}); surface "
