@@ -103,3 +103,21 @@ def test_bed_rained_in_two_lifts_is_flat_at_its_depth(yade_O, tmp_path, monkeypa
     first = sorted(b.id for b in packing.grains(yade_O))[:two["lower_lift_grains"]]
     assert two["lower_lift_grains"] > 50
     assert max(yade_O.bodies[i].state.pos[1] for i in first) < depth - 0.1 + 2 * d
+
+
+def test_bed_state_tabulates_the_cut_layer_of_each_bed(tmp_path):
+    """studies/bed_state.py runs bed.py per preset and seed and tabulates the cut layer: here two
+    seeds of the quick preset's bed, whose vertical stress carries the weight above (within 15 %,
+    as test_bed_stress_carries_the_weight_above) and whose K is at rest (0.3-1.5)."""
+    import json
+    import pandas as pd
+    from tests.conftest import run_script
+    res = run_script([ROOT / "studies/bed_state.py", "--presets", "quick", "--seeds", "7", "8", "--material",
+                      ROOT / "tests/reference/quick-material.toml", "--out", tmp_path / "state"], tmp_path)
+    assert res.returncode == 0, res.stderr[-1500:]
+    table = pd.read_csv(tmp_path / "state/bed-state.csv")
+    assert list(table.seed) == [7, 8] and (table.grains > 300).all()
+    assert ((table.cut_syy_over_weight - 1).abs() < 0.15).all()
+    assert table.cut_k_ratio.between(0.3, 1.5).all()
+    summary = json.loads((tmp_path / "state/bed-state.json").read_text())
+    assert summary["cut_layer"]["quick"]["k_ratio"]["mean"] == pytest.approx(table.cut_k_ratio.mean())

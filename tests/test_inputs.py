@@ -119,6 +119,12 @@ def test_study_refuses_bad_speed(tmp_path, study):
     assert not (tmp_path / "fills").exists()
 
 
+def test_bed_state_refuses_an_unknown_preset(tmp_path):
+    out = tmp_path / "state"
+    res = run_script([ROOT / "studies/bed_state.py", "--presets", "default", "nosuch", "--out", out], tmp_path)
+    check_refused(res, "--presets", out)
+
+
 def test_existing_output_is_not_overwritten(tmp_path):
     out = tmp_path / "run"
     out.mkdir()
