@@ -20,7 +20,8 @@ did not correlate, and the cut bed's tooth cut 0.7 mm deeper on average). Each r
 25-125 mm below its surface along the drag path (the layer the tooth cuts) and the tooth's depth
 below that surface at 700 mm of drag, both from the records of the bed before the drag, to tell
 bed preparation from boundaries, and how near the disturbed zone at the end (PDR >= 0.1) comes
-to the floor and to the far end wall. Writes <out>/domain-size.csv
+to the floor and to the far end wall (at its 5th grain nearest each: flow.DISTURBED_NTH; the
+nearest grain until the sixteenth session). Writes <out>/domain-size.csv
 and <out>/domain-size.json (records only are read; the fills live in --runs and resume, see
 studies/batch.py; the larger beds run first, so the two cores finish together). --pool runs no
 fill: it fits the draft of every fill in stored tables on bed length and depth (least squares,
@@ -37,7 +38,7 @@ import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from postproc.flow import disturbed_gaps, mean_surface, packing_fraction  # noqa: E402
+from postproc.flow import DISTURBED_NTH, disturbed_gaps, mean_surface, packing_fraction  # noqa: E402
 from postproc.records import load_fill, windowed_mean  # noqa: E402
 from postproc.stats import least_squares, paired_ratio_interval, ratio_interval  # noqa: E402
 from studies import batch  # noqa: E402
@@ -180,7 +181,7 @@ def main(argv=None):
                  ", not resolved by these seeds"))
     records.write_json(out / "domain-size.json", dict(
         window_mm=WINDOW_MM, seeds=args.seeds, speed_mm_s=args.speed, dt_safety=args.dt_safety, criterion=CRITERION,
-        paired=args.paired,
+        paired=args.paired, disturbed_gap_nth_grain=DISTURBED_NTH,
         mean_draft_N={p: float(draft[p].mean()) for p in presets},
         seed_sd_draft_N={p: float(v.std(ddof=1)) if len(v) > 1 else math.nan for p, v in draft.items()},
         larger=verdicts))
