@@ -1,7 +1,8 @@
 """Domain-size check: the default fill and the same fill on a bed 25 % longer and 25 % deeper.
 
   /usr/bin/python3 studies/domain_study.py [--seeds 1 2 3] [--larger domain-large domain-long domain-deep]
-                                           [--paired] [--speed MM_S] [--out runs/domain-study] [--runs runs/fills]
+                                           [--paired] [--speed MM_S] [--default-from TABLE.csv]
+                                           [--out runs/domain-study] [--runs runs/fills]
   /usr/bin/python3 studies/domain_study.py --pool TABLE.csv ... [--out DIR]
 
 Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3 % between the
@@ -23,7 +24,10 @@ bed preparation from boundaries, and how near the disturbed zone at the end (PDR
 to the floor and to the far end wall (at its 5th grain nearest each: flow.DISTURBED_NTH; the
 nearest grain until the sixteenth session). Writes <out>/domain-size.csv
 and <out>/domain-size.json (records only are read; the fills live in --runs and resume, see
-studies/batch.py; the larger beds run first, so the two cores finish together). --pool runs no
+studies/batch.py; the larger beds run first, so the two cores finish together). --default-from
+takes the default bed's rows from a stored table instead of running them: single-thread fills are
+deterministic, so with the same code and material they would give those very rows (check one: the
+main job is the default fill of seed 1). --pool runs no
 fill: it fits the draft of every fill in stored tables on bed length and depth (least squares,
 an intercept per table), to separate the two boundaries over checks made with different
 materials and default beds.
@@ -70,6 +74,23 @@ def row(preset, folder):
                 packing_fraction_25_125mm=round(packing_fraction(snap, x0, x1, 25, 125), 4),
                 cut_depth_mm_700=round(mean_surface(snap, x0, x1) - float(tip.bucket_y_mm), 1),
                 disturbed_floor_gap_mm_800=round(gaps["floor_gap_mm"]), disturbed_wall_gap_mm_800=round(gaps["wall_gap_mm"]))
+
+
+def stored_rows(table, presets, seeds, speed, dt_safety):
+    """Return {(preset, seed): row} of `presets` over `seeds` from a stored domain table (--default-from),
+    refusing a table dragged at another speed or time step, or one that lacks a row."""
+    path = Path(table)
+    if not (path.is_file() and path.with_suffix(".json").is_file()):
+        raise validate.InputError(f"--default-from: {table} is not a domain table with its .json beside it")
+    meta = json.loads(path.with_suffix(".json").read_text())
+    if (meta.get("speed_mm_s"), meta.get("dt_safety")) != (speed, dt_safety):
+        raise validate.InputError(f"--default-from: {table} ran at --speed {meta.get('speed_mm_s')} --dt-safety "
+                                  f"{meta.get('dt_safety')}, not {speed} and {dt_safety}")
+    rows = {(r["preset"], int(r["seed"])): r for r in pd.read_csv(path).to_dict("records")}
+    missing = [f"{p} seed {s}" for p in presets for s in seeds if (p, s) not in rows]
+    if missing:
+        raise validate.InputError(f"--default-from: {table} has no row for {', '.join(missing)}")
+    return {(p, s): rows[p, s] for p in presets for s in seeds}
 
 
 def boundary_effects(tables):
@@ -130,6 +151,8 @@ def main(argv=None):
     ap.add_argument("--paired", action="store_true", help="compare each larger bed with the default fill on "
                     "that bed cut to the default's length (domain-long only)")
     ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the presets')")
+    ap.add_argument("--default-from", metavar="CSV", help="take the rows of the beds compared against (default, or "
+                    "default-cut-long with --paired) from this stored domain table instead of running their fills")
     ap.add_argument("--out", default=str(ROOT / "runs" / "domain-study"), help="folder of the summary")
     batch.add_options(ap)
     ap.add_argument("--pool", nargs="+", metavar="CSV", help="run no fill: fit the draft on bed length and depth "
@@ -153,12 +176,18 @@ def main(argv=None):
     small = {big: CUT[big] if args.paired else "default" for big in args.larger}
     presets = list(dict.fromkeys(small.values())) + args.larger
     cases = [(p, s) for p in reversed(presets) for s in args.seeds]
+    stored = stored_rows(args.default_from, set(small.values()), args.seeds, args.speed, args.dt_safety) \
+        if args.default_from else {}
     folders = batch.store({(p, s): dict(preset=p, material=MATERIAL, seed=s, speed_mm_s=args.speed,
                                         dt_safety=args.dt_safety)
-                           for p, s in cases}, runs)
+                           for p, s in cases if (p, s) not in stored}, runs)
     out.mkdir(parents=True, exist_ok=True)
-    rows = [row(p, folders[p, s]) for p, s in cases]
+    rows = [stored.get((p, s)) or row(p, folders[p, s]) for p, s in cases]
     cols = list(rows[0])
+    lacking = stored and sorted(set(cols) - set(next(iter(stored.values()))))
+    if lacking:
+        raise validate.InputError(f"--default-from: {args.default_from} lacks the columns {', '.join(lacking)} "
+                                  "(made by older code); the fills run are kept in --runs")
     records.write_csv(out / "domain-size.csv", cols, [[r[c] for c in cols] for r in rows])
     by_case = {(r["preset"], r["seed"]): r["mean_draft_N_600_800"] for r in rows}
     draft = {p: np.array([by_case[p, s] for s in args.seeds]) for p in presets}
@@ -182,6 +211,7 @@ def main(argv=None):
     records.write_json(out / "domain-size.json", dict(
         window_mm=WINDOW_MM, seeds=args.seeds, speed_mm_s=args.speed, dt_safety=args.dt_safety, criterion=CRITERION,
         paired=args.paired, disturbed_gap_nth_grain=DISTURBED_NTH,
+        default_from=args.default_from and Path(args.default_from).name,
         mean_draft_N={p: float(draft[p].mean()) for p in presets},
         seed_sd_draft_N={p: float(v.std(ddof=1)) if len(v) > 1 else math.nan for p, v in draft.items()},
         larger=verdicts))

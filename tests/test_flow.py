@@ -1,12 +1,14 @@
 """Known answers of the record measures in postproc/flow.py and postproc/stats.py (no YADE)."""
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from postproc.flow import disturbed_gaps, heave, packing_fraction, shear_band_angle
+from tests.conftest import ROOT
 
 
 def lattice(r_mm, length_mm, height_mm):
@@ -129,3 +131,31 @@ def test_domain_paired_refuses_a_bed_it_cannot_cut(tmp_path):
     with pytest.raises(InputError, match="--paired"):
         main(["--paired", "--larger", "domain-long", "domain-deep", "--out", str(tmp_path), "--runs", str(tmp_path)])
     assert not any(tmp_path.iterdir())
+
+
+def test_domain_default_from_takes_stored_rows(tmp_path, monkeypatch):
+    """studies/domain_study.py --default-from: the default bed's rows come from the stored table and
+    only the larger bed's fills are run; a seed the table lacks, or another speed, is refused first."""
+    from studies import domain_study
+    from yade_scripts.validate import InputError
+    table = str(ROOT / "studies/results/domain-size-1.7x0.375-bed-density-8seeds.csv")
+    for extra, field in ((["--seeds", "1", "9"], "no row for default seed 9"), (["--speed", "50"], "--speed")):
+        with pytest.raises(InputError, match=field):
+            domain_study.main(["--default-from", table, "--out", str(tmp_path / "out"), "--runs", str(tmp_path)] + extra)
+    assert not any(tmp_path.iterdir())
+    stored = pd.read_csv(table).set_index(["preset", "seed"])
+    asked = {}
+    monkeypatch.setattr(domain_study.batch, "store", lambda jobs, runs: asked.update(jobs) or {k: k for k in jobs})
+    # the larger bed "draws" 2 % more than the stored default of its seed
+    monkeypatch.setattr(domain_study, "row", lambda preset, case: dict(
+        stored.loc["default", case[1]].to_dict(), preset=preset, seed=case[1],
+        mean_draft_N_600_800=1.02 * stored.loc["default", case[1]].mean_draft_N_600_800))
+    domain_study.main(["--default-from", table, "--larger", "domain-deep", "--seeds", "1", "2", "3",
+                       "--out", str(tmp_path / "out"), "--runs", str(tmp_path)])
+    assert sorted(asked) == [("domain-deep", s) for s in (1, 2, 3)]
+    summary = json.loads((tmp_path / "out/domain-size.json").read_text())
+    assert summary["default_from"] == Path(table).name
+    assert summary["larger"]["domain-deep"]["change"] == pytest.approx(0.02)
+    written = pd.read_csv(tmp_path / "out/domain-size.csv")
+    assert list(written.preset) == ["domain-deep"] * 3 + ["default"] * 3
+    assert written[written.preset == "default"].mean_draft_N_600_800.tolist() == [76.86, 74.54, 70.42]
