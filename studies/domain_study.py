@@ -76,17 +76,23 @@ def row(preset, folder):
                 disturbed_floor_gap_mm_800=round(gaps["floor_gap_mm"]), disturbed_wall_gap_mm_800=round(gaps["wall_gap_mm"]))
 
 
+def read_table(option, table):
+    """Return (rows DataFrame, its .json summary) of a stored domain table, refusing (for `option`)
+    a path that is not one."""
+    path = Path(table)
+    if not (path.is_file() and path.with_suffix(".json").is_file()):
+        raise validate.InputError(f"{option}: {table} is not a domain table with its .json beside it")
+    return pd.read_csv(path), json.loads(path.with_suffix(".json").read_text())
+
+
 def stored_rows(table, presets, seeds, speed, dt_safety):
     """Return {(preset, seed): row} of `presets` over `seeds` from a stored domain table (--default-from),
     refusing a table dragged at another speed or time step, or one that lacks a row."""
-    path = Path(table)
-    if not (path.is_file() and path.with_suffix(".json").is_file()):
-        raise validate.InputError(f"--default-from: {table} is not a domain table with its .json beside it")
-    meta = json.loads(path.with_suffix(".json").read_text())
+    table_rows, meta = read_table("--default-from", table)
     if (meta.get("speed_mm_s"), meta.get("dt_safety")) != (speed, dt_safety):
         raise validate.InputError(f"--default-from: {table} ran at --speed {meta.get('speed_mm_s')} --dt-safety "
                                   f"{meta.get('dt_safety')}, not {speed} and {dt_safety}")
-    rows = {(r["preset"], int(r["seed"])): r for r in pd.read_csv(path).to_dict("records")}
+    rows = {(r["preset"], int(r["seed"])): r for r in table_rows.to_dict("records")}
     missing = [f"{p} seed {s}" for p in presets for s in seeds if (p, s) not in rows]
     if missing:
         raise validate.InputError(f"--default-from: {table} has no row for {', '.join(missing)}")
@@ -101,12 +107,10 @@ def boundary_effects(tables):
     mean draft), their standard errors, the residual sd (N), each bed size's drafts (N) and the
     steps between beds of one table that differ in one size. Only contrasts within a table inform
     the fit, so length and depth are only as separate as the tables' beds make them."""
-    for t in tables:
-        if not (Path(t).is_file() and Path(t).with_suffix(".json").is_file()):
-            raise validate.InputError(f"--pool: {t} is not a domain table with its .json beside it")
-    rows = pd.concat([pd.read_csv(t).assign(table=Path(t).stem) for t in tables], ignore_index=True)
+    read = [read_table("--pool", t) for t in tables]
+    rows = pd.concat([r.assign(table=Path(t).stem) for t, (r, _) in zip(tables, read)], ignore_index=True)
     # a table made before the --speed option has no speed_mm_s: it ran at the presets' speed (None)
-    speeds = {json.loads(Path(t).with_suffix(".json").read_text()).get("speed_mm_s") for t in tables}
+    speeds = {meta.get("speed_mm_s") for _, meta in read}
     if len(speeds) > 1:
         raise validate.InputError(f"--pool: the tables were dragged at different speeds {sorted(speeds, key=str)}; pool one speed")
     names = list(dict.fromkeys(rows.table))
