@@ -124,12 +124,18 @@ def test_domain_pool_fits_length_and_depth_from_stored_tables(tmp_path):
             boundary_effects(bad)
 
 
-def test_domain_paired_refuses_a_bed_it_cannot_cut(tmp_path):
-    """studies/domain_study.py --paired: only the length is cut, so a deeper bed is refused before any fill."""
+@pytest.mark.parametrize("args, field", [
+    (["--paired", "--larger", "domain-long", "domain-deep"], "--paired"),  # only the length is cut
+    (["--paired", "--larger", "domain-long", "--against", "domain-deep"], "--paired"),  # the cut bed is the default's
+    (["--larger", "domain-deep", "domain-deeper", "--against", "domain-deep"], "--larger"),  # a bed against itself
+])
+def test_domain_study_refuses_a_comparison_it_cannot_make(tmp_path, args, field):
+    """studies/domain_study.py: --paired with a bed it cannot cut, or a bed compared with itself, is
+    refused before any fill."""
     from studies.domain_study import main
     from yade_scripts.validate import InputError
-    with pytest.raises(InputError, match="--paired"):
-        main(["--paired", "--larger", "domain-long", "domain-deep", "--out", str(tmp_path), "--runs", str(tmp_path)])
+    with pytest.raises(InputError, match=field):
+        main(args + ["--out", str(tmp_path), "--runs", str(tmp_path)])
     assert not any(tmp_path.iterdir())
 
 
@@ -159,3 +165,21 @@ def test_domain_default_from_takes_stored_rows(tmp_path, monkeypatch):
     written = pd.read_csv(tmp_path / "out/domain-size.csv")
     assert list(written.preset) == ["domain-deep"] * 3 + ["default"] * 3
     assert written[written.preset == "default"].mean_draft_N_600_800.tolist() == [76.86, 74.54, 70.42]
+
+
+def test_domain_against_compares_with_another_stored_bed(tmp_path, monkeypatch):
+    """studies/domain_study.py --against domain-deep --larger domain-deeper: the next step of a depth
+    series, against the deeper bed's rows of a stored table; only the deepest bed's fills are run."""
+    from studies import domain_study
+    table = str(ROOT / "studies/results/domain-size-1.7x0.375-deep-only-8seeds.csv")
+    stored = pd.read_csv(table).set_index(["preset", "seed"])
+    asked = {}
+    monkeypatch.setattr(domain_study.batch, "store", lambda jobs, runs: asked.update(jobs) or {k: k for k in jobs})
+    monkeypatch.setattr(domain_study, "row", lambda preset, case: dict(
+        stored.loc["domain-deep", case[1]].to_dict(), preset=preset, seed=case[1],
+        mean_draft_N_600_800=0.99 * stored.loc["domain-deep", case[1]].mean_draft_N_600_800))
+    domain_study.main(["--default-from", table, "--against", "domain-deep", "--larger", "domain-deeper",
+                       "--seeds", "1", "2", "--out", str(tmp_path / "out"), "--runs", str(tmp_path)])
+    assert sorted(asked) == [("domain-deeper", 1), ("domain-deeper", 2)]
+    verdict = json.loads((tmp_path / "out/domain-size.json").read_text())["larger"]["domain-deeper"]
+    assert verdict["against"] == "domain-deep" and verdict["change"] == pytest.approx(-0.01)
