@@ -139,6 +139,19 @@ def test_domain_study_refuses_a_comparison_it_cannot_make(tmp_path, args, field)
     assert not any(tmp_path.iterdir())
 
 
+def fake_domain_fills(monkeypatch, table, against, factor):
+    """Make studies/domain_study.py's fills "draw" `factor` x the stored `against` row of their seed in
+    `table`, without YADE; return the dict that collects the fills asked for."""
+    from studies import domain_study
+    stored = pd.read_csv(table).set_index(["preset", "seed"])
+    asked = {}
+    monkeypatch.setattr(domain_study.batch, "store", lambda jobs, runs: asked.update(jobs) or {k: k for k in jobs})
+    monkeypatch.setattr(domain_study, "row", lambda preset, case: dict(
+        stored.loc[against, case[1]].to_dict(), preset=preset, seed=case[1],
+        mean_draft_N_600_800=factor * stored.loc[against, case[1]].mean_draft_N_600_800))
+    return asked
+
+
 def test_domain_default_from_takes_stored_rows(tmp_path, monkeypatch):
     """studies/domain_study.py --default-from: the default bed's rows come from the stored table and
     only the larger bed's fills are run; a seed the table lacks, or another speed, is refused first."""
@@ -149,13 +162,7 @@ def test_domain_default_from_takes_stored_rows(tmp_path, monkeypatch):
         with pytest.raises(InputError, match=field):
             domain_study.main(["--default-from", table, "--out", str(tmp_path / "out"), "--runs", str(tmp_path)] + extra)
     assert not any(tmp_path.iterdir())
-    stored = pd.read_csv(table).set_index(["preset", "seed"])
-    asked = {}
-    monkeypatch.setattr(domain_study.batch, "store", lambda jobs, runs: asked.update(jobs) or {k: k for k in jobs})
-    # the larger bed "draws" 2 % more than the stored default of its seed
-    monkeypatch.setattr(domain_study, "row", lambda preset, case: dict(
-        stored.loc["default", case[1]].to_dict(), preset=preset, seed=case[1],
-        mean_draft_N_600_800=1.02 * stored.loc["default", case[1]].mean_draft_N_600_800))
+    asked = fake_domain_fills(monkeypatch, table, "default", 1.02)  # the larger bed draws 2 % more
     domain_study.main(["--default-from", table, "--larger", "domain-deep", "--seeds", "1", "2", "3",
                        "--out", str(tmp_path / "out"), "--runs", str(tmp_path)])
     assert sorted(asked) == [("domain-deep", s) for s in (1, 2, 3)]
@@ -172,12 +179,7 @@ def test_domain_against_compares_with_another_stored_bed(tmp_path, monkeypatch):
     series, against the deeper bed's rows of a stored table; only the deepest bed's fills are run."""
     from studies import domain_study
     table = str(ROOT / "studies/results/domain-size-1.7x0.375-deep-only-8seeds.csv")
-    stored = pd.read_csv(table).set_index(["preset", "seed"])
-    asked = {}
-    monkeypatch.setattr(domain_study.batch, "store", lambda jobs, runs: asked.update(jobs) or {k: k for k in jobs})
-    monkeypatch.setattr(domain_study, "row", lambda preset, case: dict(
-        stored.loc["domain-deep", case[1]].to_dict(), preset=preset, seed=case[1],
-        mean_draft_N_600_800=0.99 * stored.loc["domain-deep", case[1]].mean_draft_N_600_800))
+    asked = fake_domain_fills(monkeypatch, table, "domain-deep", 0.99)
     domain_study.main(["--default-from", table, "--against", "domain-deep", "--larger", "domain-deeper",
                        "--seeds", "1", "2", "--out", str(tmp_path / "out"), "--runs", str(tmp_path)])
     assert sorted(asked) == [("domain-deeper", 1), ("domain-deeper", 2)]
