@@ -153,7 +153,7 @@ def main(argv=None):
     ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--larger", nargs="+", default=["domain-large"], choices=LARGER,
-                    help="the larger beds to compare with the default (default: domain-large)")
+                    help="the larger beds to compare with --against's (default: domain-large)")
     ap.add_argument("--paired", action="store_true", help="compare each larger bed with the default fill on "
                     "that bed cut to the default's length (domain-long only)")
     ap.add_argument("--against", default="default", choices=AGAINST, help="the bed the larger ones are compared "
