@@ -7,8 +7,9 @@
 
 Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3 % between the
 two beds (`domain-large`; `domain-long` and `domain-deep` change only the length or the depth,
-to tell which boundary matters, and are reported the same way). --against domain-deep --larger
-domain-deeper takes a depth series one step further: 1.25 x domain-deep's depth against it.
+to tell which boundary matters, and are reported the same way). --against domain-deep takes the
+check to domain-deep's bed: --larger domain-deeper (1.25 x its depth) is a depth series' next
+step, --larger domain-deep-large (1.25 x its length and depth) the criterion for it.
 --speed drags every bed at that speed instead of the presets' (README "Domain size": at 50 mm/s the larger bed's seeds scatter by
 1.8 N against 3 N at 200 mm/s). Both presets run with each seed (the seed makes the bed: the two
 beds of one seed are different packings, so the seeds are not paired); the change is that of the seed means, with
@@ -28,7 +29,8 @@ and <out>/domain-size.json (records only are read; the fills live in --runs and 
 studies/batch.py; the larger beds run first, so the two cores finish together). --default-from
 takes the default bed's rows from a stored table instead of running them: single-thread fills are
 deterministic, so with the same code and material they would give those very rows (check one: the
-main job is the default fill of seed 1). --pool runs no
+main job is the default fill of seed 1); a row is found by its fill's scene (the run folder's
+key), not by the preset name the table gave it. --pool runs no
 fill: it fits the draft of every fill in stored tables on bed length and depth (least squares,
 an intercept per table), to separate the two boundaries over checks made with different
 materials and default beds.
@@ -49,7 +51,7 @@ from postproc.stats import least_squares, paired_ratio_interval, ratio_interval 
 from studies import batch  # noqa: E402
 from yade_scripts import records, validate  # noqa: E402
 
-LARGER = ("domain-large", "domain-long", "domain-deep", "domain-deeper", "domain-large-top-lift")
+LARGER = ("domain-large", "domain-long", "domain-deep", "domain-deeper", "domain-deep-large", "domain-large-top-lift")
 AGAINST = ("default", "domain-deep")  # the beds a larger one may be compared with (--against)
 CUT = {"domain-long": "default-cut-long"}  # the default bed cut from a larger one (only the length is cut)
 MATERIAL = ROOT / "calibration/materials/corn-no-rolling.toml"  # the default preset's
@@ -88,17 +90,21 @@ def read_table(option, table):
 
 
 def stored_rows(table, presets, seeds, speed, dt_safety):
-    """Return {(preset, seed): row} of `presets` over `seeds` from a stored domain table (--default-from),
-    refusing a table dragged at another speed or time step, or one that lacks a row."""
+    """Return {(preset, seed): row} of `presets` over `seeds` from a stored domain table (--default-from):
+    the row whose fill (its run folder's name: material, seed and the key of the scene's parameters,
+    studies/batch.run_name) is the one that preset would run now, under whatever name the table gave
+    its preset; a table dragged at another speed or time step, or one that lacks a fill, is refused."""
     table_rows, meta = read_table("--default-from", table)
     if (meta.get("speed_mm_s"), meta.get("dt_safety")) != (speed, dt_safety):
         raise validate.InputError(f"--default-from: {table} ran at --speed {meta.get('speed_mm_s')} --dt-safety "
                                   f"{meta.get('dt_safety')}, not {speed} and {dt_safety}")
-    rows = {(r["preset"], int(r["seed"])): r for r in table_rows.to_dict("records")}
-    missing = [f"{p} seed {s}" for p in presets for s in seeds if (p, s) not in rows]
+    by_run = {r["run"]: r for r in table_rows.to_dict("records")}
+    runs = {(p, s): batch.run_name(p, MATERIAL, s, speed_mm_s=speed, dt_safety=dt_safety) for p in presets for s in seeds}
+    missing = [f"{p} seed {s}" for (p, s), run in runs.items() if run not in by_run]
     if missing:
-        raise validate.InputError(f"--default-from: {table} has no row for {', '.join(missing)}")
-    return {(p, s): rows[p, s] for p in presets for s in seeds}
+        raise validate.InputError(f"--default-from: {table} has no row of the fill of {', '.join(missing)} "
+                                  "(same scene, material and seed)")
+    return {(p, s): dict(by_run[run], preset=p) for (p, s), run in runs.items()}
 
 
 def boundary_effects(tables):
@@ -157,7 +163,7 @@ def main(argv=None):
     ap.add_argument("--paired", action="store_true", help="compare each larger bed with the default fill on "
                     "that bed cut to the default's length (domain-long only)")
     ap.add_argument("--against", default="default", choices=AGAINST, help="the bed the larger ones are compared "
-                    "with (default: default; domain-deep with --larger domain-deeper is a depth series' next step)")
+                    "with (default: default; domain-deep with --larger domain-deeper or domain-deep-large: README \"Domain size\")")
     ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the presets')")
     ap.add_argument("--default-from", metavar="CSV", help="take the rows of the beds compared against (--against's, "
                     "or default-cut-long with --paired) from this stored domain table instead of running their fills")

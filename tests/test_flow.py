@@ -154,11 +154,14 @@ def fake_domain_fills(monkeypatch, table, against, factor):
 
 def test_domain_default_from_takes_stored_rows(tmp_path, monkeypatch):
     """studies/domain_study.py --default-from: the default bed's rows come from the stored table and
-    only the larger bed's fills are run; a seed the table lacks, or another speed, is refused first."""
+    only the larger bed's fills are run; a seed the table lacks, another speed, or a table whose rows
+    are of other fills (here: other beds) is refused first."""
     from studies import domain_study
     from yade_scripts.validate import InputError
     table = str(ROOT / "studies/results/domain-size-1.7x0.375-bed-density-8seeds.csv")
-    for extra, field in ((["--seeds", "1", "9"], "no row for default seed 9"), (["--speed", "50"], "--speed")):
+    deeper = str(ROOT / "studies/results/domain-size-1.7x0.469-deeper-6seeds.csv")  # domain-deep and -deeper rows
+    for extra, field in ((["--seeds", "1", "9"], "no row of the fill of default seed 9"), (["--speed", "50"], "--speed"),
+                         (["--default-from", deeper], "no row of the fill of default seed 1")):
         with pytest.raises(InputError, match=field):
             domain_study.main(["--default-from", table, "--out", str(tmp_path / "out"), "--runs", str(tmp_path)] + extra)
     assert not any(tmp_path.iterdir())
@@ -172,6 +175,21 @@ def test_domain_default_from_takes_stored_rows(tmp_path, monkeypatch):
     written = pd.read_csv(tmp_path / "out/domain-size.csv")
     assert list(written.preset) == ["domain-deep"] * 3 + ["default"] * 3
     assert written[written.preset == "default"].mean_draft_N_600_800.tolist() == [76.86, 74.54, 70.42]
+
+
+def test_domain_default_from_finds_a_fill_by_its_scene_not_its_label(tmp_path, monkeypatch):
+    """studies/domain_study.py --default-from: a stored row is the default's if its fill is (the run
+    folder's scene key), whatever preset name the table gave it (a preset renamed since)."""
+    from studies import domain_study
+    src = ROOT / "studies/results/domain-size-1.7x0.375-bed-density-8seeds.csv"
+    table = tmp_path / "renamed.csv"
+    pd.read_csv(src).replace({"preset": {"default": "former-name"}}).to_csv(table, index=False)
+    table.with_suffix(".json").write_text(src.with_suffix(".json").read_text())
+    fake_domain_fills(monkeypatch, src, "default", 1.0)
+    domain_study.main(["--default-from", str(table), "--seeds", "1", "2", "--out", str(tmp_path / "out"),
+                       "--runs", str(tmp_path)])
+    written = pd.read_csv(tmp_path / "out/domain-size.csv")
+    assert written[written.preset == "default"].mean_draft_N_600_800.tolist() == [76.86, 74.54]
 
 
 def test_domain_against_compares_with_another_stored_bed(tmp_path, monkeypatch):
