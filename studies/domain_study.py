@@ -1,15 +1,13 @@
 """Domain-size check: the default fill and the same fill on a bed 25 % longer and 25 % deeper.
 
   /usr/bin/python3 studies/domain_study.py [--seeds 1 2 3] [--larger domain-large domain-long domain-deep]
-                                           [--against default] [--paired] [--speed MM_S] [--default-from TABLE.csv]
+                                           [--paired] [--speed MM_S] [--default-from TABLE.csv]
                                            [--out runs/domain-study] [--runs runs/fills]
   /usr/bin/python3 studies/domain_study.py --pool TABLE.csv ... [--out DIR]
 
 Criterion (issue 2): the mean draft force over 600-800 mm changes by less than 3 % between the
 two beds (`domain-large`; `domain-long` and `domain-deep` change only the length or the depth,
-to tell which boundary matters, and are reported the same way). --against domain-deep takes the
-check to domain-deep's bed: --larger domain-deeper (1.25 x its depth) is a depth series' next
-step, --larger domain-deep-large (1.25 x its length and depth) the criterion for it.
+to tell which boundary matters, and are reported the same way).
 --speed drags every bed at that speed instead of the presets' (README "Domain size": at 50 mm/s the larger bed's seeds scatter by
 1.8 N against 3 N at 200 mm/s). Both presets run with each seed (the seed makes the bed: the two
 beds of one seed are different packings, so the seeds are not paired); the change is that of the seed means, with
@@ -51,8 +49,7 @@ from postproc.stats import least_squares, paired_ratio_interval, ratio_interval 
 from studies import batch  # noqa: E402
 from yade_scripts import records, validate  # noqa: E402
 
-LARGER = ("domain-large", "domain-long", "domain-deep", "domain-deeper", "domain-deep-large", "domain-large-top-lift")
-AGAINST = ("default", "domain-deep")  # the beds a larger one may be compared with (--against)
+LARGER = ("domain-large", "domain-long", "domain-deep", "domain-large-top-lift")
 CUT = {"domain-long": "default-cut-long"}  # the default bed cut from a larger one (only the length is cut)
 MATERIAL = ROOT / "calibration/materials/corn-no-rolling.toml"  # the default preset's
 WINDOW_MM = (600, 800)
@@ -159,14 +156,12 @@ def main(argv=None):
     ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--larger", nargs="+", default=["domain-large"], choices=LARGER,
-                    help="the larger beds to compare with --against's (default: domain-large)")
+                    help="the larger beds to compare with the default's (default: domain-large)")
     ap.add_argument("--paired", action="store_true", help="compare each larger bed with the default fill on "
                     "that bed cut to the default's length (domain-long only)")
-    ap.add_argument("--against", default="default", choices=AGAINST, help="the bed the larger ones are compared "
-                    "with (default: default; domain-deep with --larger domain-deeper or domain-deep-large: README \"Domain size\")")
     ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the presets')")
-    ap.add_argument("--default-from", metavar="CSV", help="take the rows of the beds compared against (--against's, "
-                    "or default-cut-long with --paired) from this stored domain table instead of running their fills")
+    ap.add_argument("--default-from", metavar="CSV", help="take the rows of the beds compared against (the default's, "
+                    "or default-cut-long's with --paired) from this stored domain table instead of running their fills")
     ap.add_argument("--out", default=str(ROOT / "runs" / "domain-study"), help="folder of the summary")
     batch.add_options(ap)
     ap.add_argument("--pool", nargs="+", metavar="CSV", help="run no fill: fit the draft on bed length and depth "
@@ -187,11 +182,7 @@ def main(argv=None):
         return 0
     if args.paired and set(args.larger) - set(CUT):
         raise validate.InputError(f"--paired: a bed is cut to length only; --larger must be among {', '.join(CUT)}")
-    if args.paired and args.against != "default":
-        raise validate.InputError("--paired: compares with the default bed cut to length; --against must be default")
-    if args.against in args.larger:
-        raise validate.InputError(f"--larger: {args.against} is the bed compared against (--against)")
-    small = {big: CUT[big] if args.paired else args.against for big in args.larger}
+    small = {big: CUT[big] if args.paired else "default" for big in args.larger}
     presets = list(dict.fromkeys(small.values())) + args.larger
     cases = [(p, s) for p in reversed(presets) for s in args.seeds]
     stored = stored_rows(args.default_from, set(small.values()), args.seeds, args.speed, args.dt_safety) \

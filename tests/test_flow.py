@@ -124,18 +124,13 @@ def test_domain_pool_fits_length_and_depth_from_stored_tables(tmp_path):
             boundary_effects(bad)
 
 
-@pytest.mark.parametrize("args, field", [
-    (["--paired", "--larger", "domain-long", "domain-deep"], "--paired"),  # only the length is cut
-    (["--paired", "--larger", "domain-long", "--against", "domain-deep"], "--paired"),  # the cut bed is the default's
-    (["--larger", "domain-deep", "domain-deeper", "--against", "domain-deep"], "--larger"),  # a bed against itself
-])
-def test_domain_study_refuses_a_comparison_it_cannot_make(tmp_path, args, field):
-    """studies/domain_study.py: --paired with a bed it cannot cut, or a bed compared with itself, is
-    refused before any fill."""
+def test_domain_study_refuses_a_comparison_it_cannot_make(tmp_path):
+    """studies/domain_study.py: --paired with a bed it cannot cut (only the length is cut) is refused
+    before any fill."""
     from studies.domain_study import main
     from yade_scripts.validate import InputError
-    with pytest.raises(InputError, match=field):
-        main(args + ["--out", str(tmp_path), "--runs", str(tmp_path)])
+    with pytest.raises(InputError, match="--paired"):
+        main(["--paired", "--larger", "domain-long", "domain-deep", "--out", str(tmp_path), "--runs", str(tmp_path)])
     assert not any(tmp_path.iterdir())
 
 
@@ -154,18 +149,20 @@ def fake_domain_fills(monkeypatch, table, against, factor):
 
 def test_domain_default_from_takes_stored_rows(tmp_path, monkeypatch):
     """studies/domain_study.py --default-from: the default bed's rows come from the stored table and
-    only the larger bed's fills are run; a seed the table lacks, another speed, or a table whose rows
-    are of other fills (here: other beds) is refused first."""
+    only the larger bed's fills are run. A row is found by its fill's scene, not its preset label:
+    in this table (made with the 0.375 m default) the fills labelled domain-deep are those of
+    today's 0.469 m default. A seed the table lacks, another speed, or a table without the
+    default's fills (one made before the default's depth changed) is refused first."""
     from studies import domain_study
     from yade_scripts.validate import InputError
-    table = str(ROOT / "studies/results/domain-size-1.7x0.375-bed-density-8seeds.csv")
-    deeper = str(ROOT / "studies/results/domain-size-1.7x0.469-deeper-6seeds.csv")  # domain-deep and -deeper rows
+    table = str(ROOT / "studies/results/domain-size-1.7x0.375-deep-only-8seeds.csv")
+    former = str(ROOT / "studies/results/domain-size-1.7x0.375-bed-density-8seeds.csv")  # 1.7 x 0.375 and 2.125 x 0.469 m beds
     for extra, field in ((["--seeds", "1", "9"], "no row of the fill of default seed 9"), (["--speed", "50"], "--speed"),
-                         (["--default-from", deeper], "no row of the fill of default seed 1")):
+                         (["--default-from", former], "no row of the fill of default seed 1")):
         with pytest.raises(InputError, match=field):
             domain_study.main(["--default-from", table, "--out", str(tmp_path / "out"), "--runs", str(tmp_path)] + extra)
     assert not any(tmp_path.iterdir())
-    asked = fake_domain_fills(monkeypatch, table, "default", 1.02)  # the larger bed draws 2 % more
+    asked = fake_domain_fills(monkeypatch, table, "domain-deep", 1.02)  # the larger bed draws 2 % more
     domain_study.main(["--default-from", table, "--larger", "domain-deep", "--seeds", "1", "2", "3",
                        "--out", str(tmp_path / "out"), "--runs", str(tmp_path)])
     assert sorted(asked) == [("domain-deep", s) for s in (1, 2, 3)]
@@ -174,32 +171,4 @@ def test_domain_default_from_takes_stored_rows(tmp_path, monkeypatch):
     assert summary["larger"]["domain-deep"]["change"] == pytest.approx(0.02)
     written = pd.read_csv(tmp_path / "out/domain-size.csv")
     assert list(written.preset) == ["domain-deep"] * 3 + ["default"] * 3
-    assert written[written.preset == "default"].mean_draft_N_600_800.tolist() == [76.86, 74.54, 70.42]
-
-
-def test_domain_default_from_finds_a_fill_by_its_scene_not_its_label(tmp_path, monkeypatch):
-    """studies/domain_study.py --default-from: a stored row is the default's if its fill is (the run
-    folder's scene key), whatever preset name the table gave it (a preset renamed since)."""
-    from studies import domain_study
-    src = ROOT / "studies/results/domain-size-1.7x0.375-bed-density-8seeds.csv"
-    table = tmp_path / "renamed.csv"
-    pd.read_csv(src).replace({"preset": {"default": "former-name"}}).to_csv(table, index=False)
-    table.with_suffix(".json").write_text(src.with_suffix(".json").read_text())
-    fake_domain_fills(monkeypatch, src, "default", 1.0)
-    domain_study.main(["--default-from", str(table), "--seeds", "1", "2", "--out", str(tmp_path / "out"),
-                       "--runs", str(tmp_path)])
-    written = pd.read_csv(tmp_path / "out/domain-size.csv")
-    assert written[written.preset == "default"].mean_draft_N_600_800.tolist() == [76.86, 74.54]
-
-
-def test_domain_against_compares_with_another_stored_bed(tmp_path, monkeypatch):
-    """studies/domain_study.py --against domain-deep --larger domain-deeper: the next step of a depth
-    series, against the deeper bed's rows of a stored table; only the deepest bed's fills are run."""
-    from studies import domain_study
-    table = str(ROOT / "studies/results/domain-size-1.7x0.375-deep-only-8seeds.csv")
-    asked = fake_domain_fills(monkeypatch, table, "domain-deep", 0.99)
-    domain_study.main(["--default-from", table, "--against", "domain-deep", "--larger", "domain-deeper",
-                       "--seeds", "1", "2", "--out", str(tmp_path / "out"), "--runs", str(tmp_path)])
-    assert sorted(asked) == [("domain-deeper", 1), ("domain-deeper", 2)]
-    verdict = json.loads((tmp_path / "out/domain-size.json").read_text())["larger"]["domain-deeper"]
-    assert verdict["against"] == "domain-deep" and verdict["change"] == pytest.approx(-0.01)
+    assert written[written.preset == "default"].mean_draft_N_600_800.tolist() == [78.04, 76.44, 74.51]

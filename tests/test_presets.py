@@ -1,7 +1,6 @@
 """Presets: every one loads and passes the checks; the domain check's beds are the default's
 with the length and depth (domain-large), the length only (domain-long) or the depth only
-(domain-deep) 1.25 x the default's (domain-deeper and domain-deep-large: the same steps from
-domain-deep), and default-cut-long is the default on domain-long's bed cut
+(domain-deep) 1.25 x the default's, and default-cut-long is the default on domain-long's bed cut
 to length; the fill store names fills by their scene."""
 import pytest
 
@@ -13,12 +12,10 @@ def test_preset_loads(name):
     assert fill.load_config(name)["preset"] == name
 
 
-@pytest.mark.parametrize("name, against, scaled", [
-    ("domain-large", "default", ("length_m", "depth_m")), ("domain-long", "default", ("length_m",)),
-    ("domain-deep", "default", ("depth_m",)), ("domain-deeper", "domain-deep", ("depth_m",)),
-    ("domain-deep-large", "domain-deep", ("length_m", "depth_m"))])
-def test_domain_presets_are_25_percent_larger_than_the_bed_they_are_compared_with(name, against, scaled):
-    default, large = fill.load_config(against), fill.load_config(name)
+@pytest.mark.parametrize("name, scaled", [("domain-large", ("length_m", "depth_m")), ("domain-long", ("length_m",)),
+                                          ("domain-deep", ("depth_m",))])
+def test_domain_presets_are_the_default_on_a_bed_25_percent_larger(name, scaled):
+    default, large = fill.load_config("default"), fill.load_config(name)
     for key in ("length_m", "depth_m"):
         assert large["bed"][key] == pytest.approx((1.25 if key in scaled else 1.0) * default["bed"][key])
     assert large["bed"]["seed"] == default["bed"]["seed"]
