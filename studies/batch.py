@@ -81,7 +81,8 @@ def store(jobs, runs=FILLS):
 def fill(run, args):
     """Run (or resume, or reuse) `studies/fill.py args --out run`; return the run folder.
     Its console output goes to <run>.log. A lock (<run>.lock) makes a second study that needs
-    the same fill wait for it rather than run it twice at once."""
+    the same fill wait for it rather than run it twice at once. A fill that fails raises a
+    RuntimeError with the last line of its log (the other fills of the batch run on)."""
     run = Path(run)
     run.parent.mkdir(parents=True, exist_ok=True)
     with open(run.with_suffix(".lock"), "w") as lock:
@@ -94,7 +95,10 @@ def fill(run, args):
         extra = ["--resume"] if (run / "checkpoint.json").exists() else (["--force"] if run.exists() else [])
         cmd = ["/usr/bin/python3", str(ROOT / "studies/fill.py"), *map(str, args), "--out", str(run)] + extra
         with open(run.with_suffix(".log"), "a") as log:
-            subprocess.run(cmd, check=True, stdout=log, stderr=subprocess.STDOUT)
+            code = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
+        if code:
+            last = next((line for line in reversed(run.with_suffix(".log").read_text().splitlines()) if line.strip()), "")
+            raise RuntimeError(f"fill {run.name} failed (exit {code}; {run.with_suffix('.log')}): {last}")
     return run
 
 

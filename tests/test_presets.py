@@ -1,7 +1,7 @@
 """Presets: every one loads and passes the checks; the domain check's beds are the default's
 with the length and depth (domain-large), the length only (domain-long) or the depth only
 (domain-deep) 1.25 x the default's, and default-cut-long is the default on domain-long's bed cut
-to length; the fill store names fills by their scene."""
+to length; the fill store names fills by their scene, and a fill that fails is one error."""
 import pytest
 
 from yade_scripts import fill
@@ -75,3 +75,13 @@ def test_fill_store_names_and_arguments_carry_the_time_step():
     args = batch.fill_args("default", seed=2, dt_safety=own + 0.1)
     assert args[args.index("--dt-safety") + 1] == own + 0.1
     assert "--dt-safety" not in batch.fill_args("default", seed=2)
+
+
+def test_a_failing_fill_is_one_error_naming_its_log(tmp_path):
+    """studies/batch.fill: a fill that exits non-zero (here refused input, before YADE starts) raises
+    a RuntimeError that names the fill, its exit status and log and quotes the log's last line,
+    not a traceback of the subprocess call."""
+    from studies import batch
+    with pytest.raises(RuntimeError, match=r"fill bad failed \(exit 2; .*bad\.log\): error: --speed: -5\.0 is out of range"):
+        batch.fill(tmp_path / "bad", ["--preset", "quick", "--speed", "-5", "--no-figures"])
+    assert not (tmp_path / "bad").exists()
