@@ -50,6 +50,8 @@ def main():
     print(f"fill      : {meta['particles']} particles, {drag_steps} steps over {args.distance:.0f} mm "
           f"(+ PDR step), {wall:.2f} s incl. set-up, {fill_rate:.3g} particle-steps/s")
     print(f"bare / fill particle-step rate: {n * args.bare_steps / bare / fill_rate:.2f}")
+    # every digit: a repeat of the same fill on one thread prints the same number (benchmarks/threads.py)
+    print(f"mean draft over the last quarter: {meta['summary']['mean_draft_N']!r} N")
 
 if __name__ == "__main__":
     main()
