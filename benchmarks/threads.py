@@ -7,7 +7,7 @@ wait policy), and as two one-thread fills at once; and whether a repeat prints t
 Each case is benchmarks/fill_speed.py under the `yade` launcher (set-up excluded from its
 bare-loop rate, included in the fill's). The ratio is each case's fill rate over the first
 one-thread run's; for the pair it is the two rates summed (the machine's throughput). Run it on
-an otherwise idle machine: a busy second core is what makes OpenMP's spinning threads wait.
+an otherwise idle machine: the cases share its two cores with nothing else.
 """
 import argparse
 import os
