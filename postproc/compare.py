@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from postproc import fill_plots, flow  # noqa: E402
-from postproc.records import IncompleteRecord, drag_label, load_fill, windowed_mean  # noqa: E402
+from postproc.records import IncompleteRecord, drag_label, load_fill, row_at, windowed_mean  # noqa: E402
 
 SURFACE_MARKS_MM = (200, 400, 600, 800)
 PDR_MARKS_MM = (100, 500, 800)
@@ -34,24 +34,24 @@ def summarise(folder):
     """Return the comparison numbers of one fill record."""
     meta, force = load_fill(folder)
     dist = meta["parameters"]["run"]["distance_m"] * 1e3
+    end = row_at(force, dist)
     out = dict(run=str(folder), material=label(meta), particles=meta["particles"], wall_s=round(meta["wall_s"]),
                mean_draft_N_last_quarter=windowed_mean(force, "draft_N", 0.75 * dist, dist),
                mean_vertical_N_last_quarter=windowed_mean(force, "vertical_N", 0.75 * dist, dist),
-               fill_mass_kg_end=float(force.iloc[(force.disp_mm - dist).abs().argmin()].fill_mass_kg),
-               fill_volume_L_end=1e3 * float(force.iloc[(force.disp_mm - dist).abs().argmin()].fill_volume_m3))
+               fill_mass_kg_end=float(end.fill_mass_kg), fill_volume_L_end=1e3 * float(end.fill_volume_m3))
     phi = meta["parameters"]["material"].get("calibration", {}).get("achieved", {}).get("phi_deg")
     x0 = meta["parameters"]["motion"]["start_x_m"] * 1e3
     surface0 = flow.mean_surface(pd.read_csv(Path(folder) / "snap_0mm.csv"), x0, x0 + dist)
     for d in SURFACE_MARKS_MM:
         p = Path(folder) / f"snap_{d}mm.csv"
         if p.exists():
-            tip_x = float(force.iloc[(force.disp_mm - d).abs().argmin()].bucket_x_mm)
+            tip_x = float(row_at(force, d).bucket_x_mm)
             out[f"heave_mm_{d}mm"] = flow.heave(pd.read_csv(p), tip_x, surface0)
     for d in PDR_MARKS_MM:
         p = Path(folder) / f"pdr_{d}mm.csv"
         if p.exists():
             pdr = pd.read_csv(p)
-            row = force.iloc[(force.disp_mm - d).abs().argmin()]
+            row = row_at(force, d)
             out[f"shear_band_deg_{d}mm"] = flow.shear_band_angle(pdr, row.bucket_x_mm, row.bucket_y_mm)
             out.update({f"{k}_{d}mm": v for k, v in flow.pdr_zones(pdr).items()})
     out["rankine_passive_deg"] = 45 - phi / 2 if phi else float("nan")

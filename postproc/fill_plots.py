@@ -12,11 +12,11 @@ from matplotlib.patches import Circle  # noqa: E402
 
 from yade_scripts import bucket as bucket_mod  # noqa: E402  (pure geometry, no YADE)
 
-from .records import load_fill  # noqa: E402
+from .records import load_fill, row_at  # noqa: E402
 
 
 def _bucket_outline(meta, force, d_mm):
-    row = force.iloc[(force.disp_mm - d_mm).abs().argmin()]
+    row = row_at(force, d_mm)
     pts = bucket_mod.place(bucket_mod.profile(meta["parameters"]["bucket"]),
                            (row.bucket_x_mm / 1e3, row.bucket_y_mm / 1e3), np.radians(row.bucket_rot_deg))
     return pts * 1e3

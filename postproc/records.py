@@ -5,7 +5,7 @@ import pandas as pd
 
 from yade_scripts.records import IncompleteRecord, read_meta
 
-__all__ = ["IncompleteRecord", "read_meta", "load_fill", "windowed_mean", "drag_label"]
+__all__ = ["IncompleteRecord", "read_meta", "load_fill", "windowed_mean", "row_at", "drag_label"]
 
 
 def load_fill(folder):
@@ -20,6 +20,11 @@ def windowed_mean(force, column, lo_mm, hi_mm):
     if sel.empty:
         raise ValueError(f"no samples between {lo_mm} and {hi_mm} mm")
     return float(sel[column].mean())
+
+
+def row_at(force, disp_mm):
+    """Return the force record's row (a pandas Series) sampled nearest to disp_mm."""
+    return force.iloc[(force.disp_mm - disp_mm).abs().argmin()]
 
 
 def drag_label(motion):

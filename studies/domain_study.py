@@ -44,7 +44,7 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from postproc.flow import DISTURBED_NTH, disturbed_gaps, mean_surface, packing_fraction  # noqa: E402
-from postproc.records import load_fill, windowed_mean  # noqa: E402
+from postproc.records import load_fill, row_at, windowed_mean  # noqa: E402
 from postproc.stats import least_squares, paired_ratio_interval, ratio_interval  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import records, validate  # noqa: E402
@@ -63,14 +63,14 @@ def row(preset, folder):
     x0 = p["motion"]["start_x_m"] * 1e3
     snap = pd.read_csv(Path(folder) / "snap_0mm.csv")
     x1 = x0 + p["run"]["distance_m"] * 1e3
-    tip = force.iloc[(force.disp_mm - 700).abs().argmin()]
+    tip = row_at(force, 700)
     last_pdr = pd.read_csv(Path(folder) / f"pdr_{meta['snapshots'][-1]}mm.csv")
     gaps = disturbed_gaps(last_pdr, bed["length_m"] * 1e3)
     return dict(preset=preset, run=Path(folder).name, length_m=bed["length_m"], depth_m=bed["depth_m"], seed=meta["seed"],
                 particles=meta["particles"], steps=meta["steps"], wall_s=round(meta["wall_s"], 1),
                 mean_draft_N_600_800=round(windowed_mean(force, "draft_N", *WINDOW_MM), 2),
                 mean_draft_N_400_600=round(windowed_mean(force, "draft_N", 400, 600), 2),
-                fill_kg_800=round(float(force.fill_mass_kg.iloc[-1]), 3),
+                fill_kg_800=round(float(row_at(force, 800).fill_mass_kg), 3),
                 bed_bulk_density_kg_m3=round(bed["bulk_density_kg_m3"], 1), surface_mm=round(bed["surface_m"] * 1e3, 1),
                 packing_fraction_25_125mm=round(packing_fraction(snap, x0, x1, 25, 125), 4),
                 cut_depth_mm_700=round(mean_surface(snap, x0, x1) - float(tip.bucket_y_mm), 1),

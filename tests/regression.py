@@ -22,12 +22,12 @@ WINDOWS_MM = [(30, 90), (90, 150)]
 
 def features(folder):
     """Return the robust features of a fill record: windowed means, peak of the moving mean, fill."""
-    from postproc.records import load_fill, windowed_mean
+    from postproc.records import load_fill, row_at, windowed_mean
     meta, force = load_fill(folder)
     out = {f"mean_draft_N_{a}_{b}mm": windowed_mean(force, "draft_N", a, b) for a, b in WINDOWS_MM}
     out.update({f"mean_vertical_N_{a}_{b}mm": windowed_mean(force, "vertical_N", a, b) for a, b in WINDOWS_MM})
     out["peak_draft_N_moving_mean_10"] = float(force.draft_N.rolling(10, center=True).mean().max())
-    end = force.iloc[(force.disp_mm - 150).abs().argmin()]
+    end = row_at(force, 150)
     out["fill_mass_kg_150mm"] = float(end.fill_mass_kg)
     return out
 

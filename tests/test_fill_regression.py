@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from postproc.records import row_at
 from tests.regression import REFERENCE, features, run_quick
 from yade_scripts import RIG_WIDTH_M, bucket
 
@@ -45,7 +46,7 @@ def test_physical_checks(quick_run):
         meta["bed"]["bulk_density_kg_m3"] * RIG_WIDTH_M
     assert force.fill_mass_kg.max() < capacity
     pdr = pd.read_csv(quick_run / "pdr_100mm.csv")
-    row = force.iloc[(force.disp_mm - 100).abs().argmin()]
+    row = row_at(force, 100)
     poly = bucket.place(bucket.profile(meta["parameters"]["bucket"]), (row.bucket_x_mm / 1e3, row.bucket_y_mm / 1e3), 0)
     inside = bucket.inside(poly, pdr[["x_mm", "y_mm"]].to_numpy() / 1e3)
     # Medians over the quick scene's 300 coarse grains scatter widely between seeds (thirteenth

@@ -1,4 +1,4 @@
-"""Known answers of the record measures in postproc/flow.py and postproc/stats.py (no YADE)."""
+"""Known answers of the record measures in postproc/flow.py, postproc/records.py and postproc/stats.py (no YADE)."""
 import json
 import math
 from pathlib import Path
@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 
 from postproc.flow import disturbed_gaps, heave, packing_fraction, shear_band_angle
+from postproc.records import row_at, windowed_mean
 from tests.conftest import ROOT
 
 
@@ -50,6 +51,16 @@ def test_shear_band_angle_finds_the_front_of_a_wedge():
         # grains left of a line rising from the tip (0, 0) at `angle` move, the rest stand still
         pdr = snap.assign(pdr=np.where(snap.x_mm <= snap.y_mm / math.tan(math.radians(angle)), 1.0, 0.0))
         assert abs(shear_band_angle(pdr, 0.0, 0.0) - angle) < 2.0  # one-diameter bands and lattice steps
+
+
+def test_a_mark_is_read_at_its_own_sample_not_at_the_end_of_the_pdr_step():
+    """A fill's record runs 12 mm past its last mark (the PDR step); a value "at 800 mm" is the
+    800 mm sample's (the domain tables' fill_kg_800 was the 812 mm one until the 21st session)."""
+    force = pd.DataFrame(dict(disp_mm=np.arange(1.0, 813.0)))
+    force["fill_mass_kg"] = np.where(force.disp_mm <= 800, force.disp_mm / 800, 0.99)
+    assert row_at(force, 800).fill_mass_kg == 1.0
+    assert row_at(force, 799.6).disp_mm == 800.0
+    assert windowed_mean(force, "fill_mass_kg", 800, 800) == 1.0
 
 
 def test_ratio_of_means_and_its_standard_error():
