@@ -94,11 +94,12 @@ def fill(run, args):
             pass
         extra = ["--resume"] if (run / "checkpoint.json").exists() else (["--force"] if run.exists() else [])
         cmd = ["/usr/bin/python3", str(ROOT / "studies/fill.py"), *map(str, args), "--out", str(run)] + extra
-        with open(run.with_suffix(".log"), "a") as log:
-            code = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
+        log = run.with_suffix(".log")
+        with open(log, "a") as out:
+            code = subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT).returncode
         if code:
-            last = next((line for line in reversed(run.with_suffix(".log").read_text().splitlines()) if line.strip()), "")
-            raise RuntimeError(f"fill {run.name} failed (exit {code}; {run.with_suffix('.log')}): {last}")
+            last = next((line for line in reversed(log.read_text().splitlines()) if line.strip()), "")
+            raise RuntimeError(f"fill {run.name} failed (exit {code}; {log}): {last}")
     return run
 
 
