@@ -121,3 +121,52 @@ def test_bed_state_tabulates_the_cut_layer_of_each_bed(tmp_path):
     assert table.cut_k_ratio.between(0.3, 1.5).all()
     summary = json.loads((tmp_path / "state/bed-state.json").read_text())
     assert summary["cut_layer"]["quick"]["k_ratio"]["mean"] == pytest.approx(table.cut_k_ratio.mean())
+
+
+
+@pytest.mark.parametrize("rolling", [False, True])
+def test_a_scene_loaded_into_fresh_memory_runs_bitwise_as_from_o_load(yade_O, tmp_path, monkeypatch, rolling):
+    """scene.load re-makes a saved scene's bodies and contacts after O.load (make_bed's bed, a fill's
+    checkpoint): from there the grains move to the last bit as from O.load alone, under both
+    contact laws (the rolling one restarts a contact's shear force in the step it became real:
+    without each contact's iterMadeReal the rolling case fails)."""
+    from yade_scripts import engines, scene
+    monkeypatch.setattr(packing, "CACHE_DIR", tmp_path)
+    mat = materials.load(ROOT / "calibration/materials/corn-rolling.toml" if rolling else
+                         ROOT / "tests/reference/quick-material.toml")
+    mat["particles"]["d_mean_m"] = 0.02
+    info = packing.make_bed(yade_O, mat, 0.8, 0.16, 0.032, seed=3, log=lambda *a: None)
+    saved = tmp_path / f"bed-{info['key']}.yade.gz"
+
+    def run_from(load):
+        load(str(saved))
+        yade_O.engines = engines.standard(mat, info["grain_mat"], info["steel_mat"])
+        yade_O.dt = packing.stable_dt(mat, 0.8)
+        engines.advance(yade_O, 300)
+        return {b.id: tuple(b.state.pos) + tuple(b.state.angVel) for b in yade_O.bodies}
+
+    made = []
+    fresh = run_from(lambda path: made.append(scene.load(yade_O, path)))
+    assert made == [True]
+    assert len(fresh) == info["grains"] + 3 and max(fresh) >= len(fresh)  # the same ids, holes and all
+    assert run_from(yade_O.load) == fresh
+
+
+def test_a_scene_that_cannot_be_remade_is_left_as_o_load_made_it(yade_O, tmp_path):
+    """A real contact whose grain has passed its facet's edge (the next step drops it) cannot be made
+    anew: scene.load then leaves the scene as O.load alone makes it (and says so)."""
+    from yade import utils
+    from yade_scripts import engines, scene
+    mat = materials.load(ROOT / "tests/reference/quick-material.toml")
+    grain, steel = materials.add_to_scene(yade_O, mat)
+    yade_O.bodies.append(utils.facet(((0, 0, -0.1), (1, 0, -0.1), (0, 0, 0.1)), material=steel))
+    ball = yade_O.bodies.append(utils.sphere((0.5, 0.009, 0), 0.01, material=grain))
+    yade_O.engines = engines.standard(mat, grain, steel)
+    yade_O.dt = 1e-6
+    engines.advance(yade_O, 1)
+    assert yade_O.interactions[0, ball].isReal
+    yade_O.bodies[ball].state.pos = (1.5, 0.009, 0)  # past the facet's far edge, the contact still real
+    path = tmp_path / "scene.yade.gz"
+    yade_O.save(str(path))
+    assert scene.load(yade_O, path) is False
+    assert yade_O.interactions[0, ball].isReal and tuple(yade_O.bodies[ball].state.pos) == (1.5, 0.009, 0)

@@ -6,6 +6,7 @@ Modules:
   runtime    importing YADE, closing the launcher's servers, bounded output
   materials  material files (TOML) -> YADE materials and contact laws
   packing    particle size distribution, rained and settled beds (cached)
+  scene      loading a saved scene (bed, checkpoint) into fresh memory
   bucket     parametric dragline profile and its facets
   motion     bucket kinematics: prescribed path or free vertical motion
   recorders  force record, snapshots, particle displacement ratio

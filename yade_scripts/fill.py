@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import RIG_WIDTH_M, bucket as bucket_mod, engines, materials, motion, packing, recorders, records
+from . import RIG_WIDTH_M, bucket as bucket_mod, engines, materials, motion, packing, recorders, records, scene
 from . import validate as v
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -201,13 +201,13 @@ class FillRun:
         for p in self.out.glob("checkpoint-*.yade.gz"):
             if p.name != name:
                 p.unlink()
-        O.load(str(self.out / name))  # continue from the saved state, so a resumed run is bitwise the same
+        scene.load(O, self.out / name)  # continue from the saved state, so a resumed run is bitwise the same
 
     def resume(self):
         """Restore the scene and the recorder state from the last checkpoint."""
         from yade import O
         st = json.loads((self.out / "checkpoint.json").read_text())
-        O.load(str(self.out / st["state"]))
+        scene.load(O, self.out / st["state"])
         self.k, self.pose, self.marks, self.rows = st["k"], tuple(st["pose"]), st["marks"], st["rows"]
         self.pdr_start = {int(k): val for k, val in st["pdr_start"].items()}
         self.start, self.facets, self.grain_ids, self.bed = tuple(st["start"]), st["facets"], st["grain_ids"], st["bed"]

@@ -10,7 +10,7 @@ import math
 import os
 from pathlib import Path
 
-from . import engines, materials
+from . import engines, materials, scene
 
 CACHE_DIR = Path(os.environ.get("CORN_DEM_CACHE", Path(__file__).resolve().parents[1] / ".cache" / "beds"))
 SETTLE = {"unbalanced_max": 0.01, "ke_ratio_max": 1e-4, "t_min_s": 0.3, "t_min_after_strike_s": 0.05, "t_max_s": 10.0,
@@ -238,7 +238,7 @@ def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True, cut_f
         write_json(info_path, info)
     # a fresh bed is reloaded too: a saved and loaded scene does not continue bitwise like the
     # one in memory, and every run must start from the same state
-    O.load(str(path))
+    scene.load(O, path)
     info = json.loads(info_path.read_text())
     log(f"bed: {info['grains']} grains from {path.name}")
     return info

@@ -1,0 +1,76 @@
+"""A loaded scene's speed (benchmark, not a test): the default bed and fill as YADE's O.load leaves
+them against the same scenes re-made in fresh memory by yade_scripts.scene.load (the library's way
+since the twenty-first session), and whether both fills print the same draft.
+
+  /usr/bin/python3 benchmarks/load.py [--rounds 2] [--bare-steps 1500] [--distance 60]
+
+Each case runs in a process of its own, the two alternated for --rounds rounds: a bare loop of
+--bare-steps on the settled bed (CPU time per step), then a fill of --distance mm from it, which
+reloads its checkpoint every 50 mm (its CPU time, set-up included). "O.load" replaces scene.load
+by O.load alone, bed and checkpoints alike. Run it on an otherwise idle machine.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+CASES = ("O.load", "scene.load")
+
+
+def child(case, bare_steps, distance):
+    """Print one case's figures as JSON (runs in its own process)."""
+    sys.path.insert(0, str(ROOT))
+    from yade_scripts import runtime
+    runtime.start_run()
+    from yade import O
+    from yade_scripts import engines, fill, packing, scene
+    if case == "O.load":
+        scene.load = lambda O, path: O.load(str(path))
+    cfg = fill.load_config("default", None, {"run": {"distance_m": distance / 1e3}})
+    packing.bed_of(O, cfg["material"], cfg["bed"], log=lambda *a: None)
+    O.dt = packing.stable_dt(cfg["material"], cfg["run"]["dt_safety"])
+    engines.advance(O, 100)
+    t0 = time.process_time()
+    engines.advance(O, bare_steps)
+    bare = (time.process_time() - t0) / bare_steps
+    with tempfile.TemporaryDirectory() as out:
+        run = fill.FillRun(cfg, out, log=lambda *a: None)
+        t0 = time.process_time()
+        meta = run.run()
+        fill_cpu = time.process_time() - t0
+    print(json.dumps(dict(case=case, bare_ms_per_step=1e3 * bare, fill_cpu_s=fill_cpu, steps=run.drag_steps,
+                          draft_N=meta["summary"]["mean_draft_N"])))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--bare-steps", type=int, default=1500)
+    ap.add_argument("--distance", type=float, default=60.0, help="fill distance in mm (default 60)")
+    ap.add_argument("--child", choices=CASES, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        return child(args.child, args.bare_steps, args.distance)
+    print(f"{'round':>5s} {'case':>10s} {'bare ms/step':>12s} {'fill CPU s':>10s}  mean draft, last quarter (N)")
+    for k in range(1, args.rounds + 1):
+        res = {}
+        for case in CASES:
+            out = subprocess.run([sys.executable, __file__, "--child", case, "--bare-steps", str(args.bare_steps),
+                                  "--distance", str(args.distance)], capture_output=True, text=True, cwd=ROOT)
+            if out.returncode:
+                raise SystemExit(f"{case} failed:\n{out.stderr[-2000:]}")
+            res[case] = json.loads(out.stdout.strip().splitlines()[-1])
+            r = res[case]
+            print(f"{k:5d} {case:>10s} {r['bare_ms_per_step']:12.2f} {r['fill_cpu_s']:10.1f}  {r['draft_N']!r}", flush=True)
+        a, b = res["O.load"], res["scene.load"]
+        print(f"{k:5d} {'ratio':>10s} {a['bare_ms_per_step'] / b['bare_ms_per_step']:12.2f} "
+              f"{a['fill_cpu_s'] / b['fill_cpu_s']:10.2f}  same draft: {a['draft_N'] == b['draft_N']}", flush=True)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

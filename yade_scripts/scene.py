@@ -1,0 +1,50 @@
+"""Loading a saved scene (a cached bed, a fill's checkpoint) into fresh memory.
+
+A scene as YADE's O.load leaves it runs slower than the same scene made anew: on the default
+bed, one thread, each case in a process of its own, alternated (benchmarks/load.py, twenty-first
+session), O.load took x 1.20-1.71 the CPU time per step of the bare loop and x 1.01-1.38 that of a
+60 mm fill (3 rounds; the machine's own speed wandered by 1.5 between rounds). The holes that
+erased grains leave in the ids are not it: re-made with and without them the bed ran alike
+(throwaway runs, 9.0-9.9 ms per step). Where the loader puts the objects in memory is left,
+an inference. So `load` re-makes every body and contact after O.load, with the same ids, in
+the container's order and with their state, and the run continues to the last bit as from
+O.load alone (tests/test_bed.py, both contact laws; the benchmark's fills print the same draft).
+"""
+
+UNSETTABLE = ("penetrationDepth", "shearInc", "twist", "bending", "initialOrientation1", "initialOrientation2", "twistCreep")
+"""Contact attributes Python cannot set: the geometry functor recomputes the first four every step;
+ScGeom6D's orientations at contact (taken anew from the bodies') and twistCreep are read only by
+the moment law's total form and its creep option, and the rolling scenes here run its
+incremental form (materials.interaction_loop)."""
+
+
+def load(O, path):
+    """O.load(path), then re-make its bodies and real contacts in fresh memory (same ids, same state);
+    return whether it could. It cannot when a facet's contact is past the facet's edge (YADE will
+    not make it, and the next step drops it): then the scene is O.load's, which runs the same."""
+    from yade import utils
+    from yade.wrapper import Body
+    O.load(str(path))
+    old = list(O.bodies)
+    contacts = [(i.id1, i.id2, i.geom.dict(), i.phys.dict(), i.iterMadeReal, i.iterBorn)
+                for i in O.interactions if i.isReal]
+    O.interactions.clear()
+    O.bodies.clear()  # `old` keeps them alive: the new ones take fresh memory, not their places
+    for b in old:
+        new = Body(shape=type(b.shape)(**b.shape.dict()), state=type(b.state)(**b.state.dict()), material=b.material,
+                   groupMask=b.groupMask, flags=b.flags)
+        if b.bound is not None:
+            new.bound = type(b.bound)(**b.bound.dict())
+        O.bodies.insertAtId(new, b.id)
+    for id1, id2, geom, phys, made, born in contacts:
+        try:
+            i = utils.createInteraction(id1, id2)
+        except RuntimeError:
+            O.load(str(path))
+            return False
+        i.iterMadeReal, i.iterBorn = made, born  # the rolling law restarts the shear force of a fresh contact
+        for part, saved in ((i.geom, geom), (i.phys, phys)):
+            for k, val in saved.items():
+                if k not in UNSETTABLE:
+                    setattr(part, k, val)
+    return True
