@@ -11,7 +11,6 @@ by O.load alone, bed and checkpoints alike. Run it on an otherwise idle machine.
 """
 import argparse
 import json
-import os
 import subprocess
 import sys
 import tempfile
@@ -43,7 +42,7 @@ def child(case, bare_steps, distance):
         t0 = time.process_time()
         meta = run.run()
         fill_cpu = time.process_time() - t0
-    print(json.dumps(dict(case=case, bare_ms_per_step=1e3 * bare, fill_cpu_s=fill_cpu, steps=run.drag_steps,
+    print(json.dumps(dict(case=case, bare_ms_per_step=1e3 * bare, fill_cpu_s=fill_cpu,
                           draft_N=meta["summary"]["mean_draft_N"])))
 
 
