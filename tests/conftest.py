@@ -14,10 +14,12 @@ runtime.import_yade()
 PY = "/usr/bin/python3"
 
 
-def run_script(args, cwd, timeout=600, yade=False):
-    """Run a project script with Debian's Python (or the yade launcher); return CompletedProcess."""
+def run_script(args, cwd, timeout=600, yade=False, env=None):
+    """Run a project script with Debian's Python (or the yade launcher), `env` added to its
+    environment; return CompletedProcess."""
     cmd = (["yade", "-n", "-x"] if yade else [PY]) + [str(a) for a in args]
-    return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout, env=script_env(cwd))
+    return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout,
+                          env=dict(script_env(cwd), **(env or {})))
 
 
 def script_env(cwd):

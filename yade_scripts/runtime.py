@@ -7,6 +7,8 @@ import sys
 import threading
 
 YADE_PY = "/usr/lib/x86_64-linux-gnu/yade-double/py"
+JEMALLOC = "/usr/lib/x86_64-linux-gnu/libjemalloc.so.2"  # Debian's libjemalloc2 (bin/install)
+MALLOC_CHOICES = ("jemalloc", "system")
 
 
 def import_yade():
@@ -26,6 +28,34 @@ def yade_version():
     """Return the YADE version string."""
     from yade.config import version
     return version
+
+
+def allocator():
+    """Return the malloc this process runs on: 'jemalloc', 'tcmalloc' or 'glibc'."""
+    with open("/proc/self/maps") as f:
+        maps = f.read()
+    return next((name for name in ("jemalloc", "tcmalloc") if f"lib{name}" in maps), "glibc")
+
+
+def reexec_on_jemalloc():
+    """Start this entry point again with jemalloc preloaded, unless CORN_DEM_MALLOC=system.
+
+    A fill makes and frees its contacts' small objects at every step; on jemalloc the default
+    fill runs faster and its records are the same to the last bit (benchmarks/allocator.py,
+    README "Allocator"). CORN_DEM_MALLOC=system keeps the malloc the process started with
+    (glibc's unless another is preloaded). Does nothing if a malloc other than glibc's is
+    loaded, or jemalloc was already tried (in LD_PRELOAD) or is not installed.
+    """
+    choice = os.environ.get("CORN_DEM_MALLOC", "jemalloc")
+    if choice not in MALLOC_CHOICES:
+        sys.stderr.write(f"error: CORN_DEM_MALLOC: {choice!r} is not one of {', '.join(MALLOC_CHOICES)}\n")
+        raise SystemExit(2)  # like validate.cli_main's input errors
+    preload = os.environ.get("LD_PRELOAD", "")
+    if choice == "system" or JEMALLOC in preload or not os.path.exists(JEMALLOC) or allocator() != "glibc":
+        return
+    print("malloc: starting again on jemalloc (CORN_DEM_MALLOC=system keeps the system's)", flush=True)
+    sys.stderr.flush()
+    os.execve(sys.executable, sys.orig_argv, dict(os.environ, LD_PRELOAD=f"{JEMALLOC} {preload}".strip()))
 
 
 def listening_sockets(pid="self"):
