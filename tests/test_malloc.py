@@ -1,31 +1,30 @@
-"""The fill's malloc: jemalloc unless CORN_DEM_MALLOC=system (glibc's), and the same records on both."""
+"""The fill's malloc: jemalloc (bin/install installs it) unless CORN_DEM_MALLOC=system (glibc's),
+and the same records on both."""
 import json
-import os
 
 import pandas as pd
 import pytest
 
 from tests.conftest import ROOT, run_script
 from tests.test_inputs import check_refused
-from yade_scripts.runtime import JEMALLOC
 
-needs_jemalloc = pytest.mark.skipif(not os.path.exists(JEMALLOC), reason="libjemalloc2 not installed (bin/install)")
 FILL = [ROOT / "studies/fill.py", "--preset", "quick", "--distance", "60", "--no-figures"]
 
 
-def fill(tmp_path, choice, malloc):
+def fill(tmp_path, choice, malloc, material):
     """Return the output folder of a short quick fill run with CORN_DEM_MALLOC=choice, which
     must have run on `malloc`."""
     out = tmp_path / choice
-    res = run_script(FILL + ["--out", out], tmp_path, env={"CORN_DEM_MALLOC": choice})
+    res = run_script(FILL + material + ["--out", out], tmp_path, env={"CORN_DEM_MALLOC": choice})
     assert res.returncode == 0, res.stderr[-2000:]
     assert json.loads((out / "meta.json").read_text())["malloc"] == malloc
     return out
 
 
-@needs_jemalloc
-def test_jemalloc_and_glibc_write_the_same_records(tmp_path):
-    je, gl = fill(tmp_path, "jemalloc", "jemalloc"), fill(tmp_path, "system", "glibc")
+@pytest.mark.parametrize("material", [[], ["--material", ROOT / "calibration/materials/corn-rolling.toml"]],
+                         ids=["quick-material", "corn-rolling"])
+def test_jemalloc_and_glibc_write_the_same_records(tmp_path, material):
+    je, gl = fill(tmp_path, "jemalloc", "jemalloc", material), fill(tmp_path, "system", "glibc", material)
     # bitwise: only the wall clock may differ
     a, b = (pd.read_csv(d / "force.csv").drop(columns="wall_s") for d in (je, gl))
     pd.testing.assert_frame_equal(a, b, check_exact=True)

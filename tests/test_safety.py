@@ -1,12 +1,11 @@
 """No listening sockets during a project run; the control shows the launcher does open them."""
 import json
-import os
 import subprocess
 import time
 
 import pytest
 
-from yade_scripts.runtime import JEMALLOC, listening_sockets
+from yade_scripts.runtime import listening_sockets
 from tests.conftest import PY, ROOT
 
 
@@ -39,8 +38,7 @@ def test_fill_owns_no_listening_socket(tmp_path, launcher):
     assert polls >= 3, "the run ended before the sockets could be checked"
     assert seen == [], seen
     # the entry point started itself again on jemalloc (runtime.reexec_on_jemalloc), under either launcher
-    malloc = json.loads((tmp_path / "run" / "meta.json").read_text())["malloc"]
-    assert malloc == ("jemalloc" if os.path.exists(JEMALLOC) else "glibc")
+    assert json.loads((tmp_path / "run" / "meta.json").read_text())["malloc"] == "jemalloc"
 
 
 def test_bare_launcher_run_does_listen(tmp_path):
