@@ -15,7 +15,6 @@ SCRIPT = os.path.abspath(__file__ if __file__.endswith(".py") else sys.argv[0]) 
 sys.path.insert(0, os.path.dirname(os.path.dirname(SCRIPT)))
 from yade_scripts import runtime  # noqa: E402
 
-runtime.reexec_on_jemalloc()  # the malloc the fill runs on (studies/fill.py)
 runtime.start_run()
 
 

@@ -76,7 +76,7 @@ def main(argv=None):
     meta = dict(kind="bed", material=mat, preset=args.preset, seed=args.seed, bed=info,
                 bulk_density_kg_m3=rho, packing_fraction=rho / mat["particles"]["density_kg_m3"],
                 cut_layer=cut_layer,
-                yade_version=runtime.yade_version(), git_revision=records.git_revision(),
+                **records.provenance(),
                 wall_s=time.time() - t_wall, complete=True)
     records.write_json(out / "meta.json", meta)
     print(f"bed ({args.preset}, seed {args.seed}): {info['grains']} grains, bulk density {rho:.1f} kg/m3 "

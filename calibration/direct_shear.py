@@ -97,7 +97,7 @@ def main(argv=None):
                 rate_mm_s=args.rate, box_length_mm=args.box_length, box_height_mm=args.box_height,
                 max_shift_mm=args.max_shift, grains=len(box.grains), bulk_density_kg_m3=bulk,
                 servo_error_median=float(np.median(err)), servo_error_p95=float(np.percentile(err, 95)),
-                dt_s=O.dt, steps=O.iter, yade_version=runtime.yade_version(), git_revision=records.git_revision(),
+                dt_s=O.dt, steps=O.iter, **records.provenance(),
                 **apparatus.shear_features([[(r[0], r[1], r[3], r[4]) for r in rows]], args.max_shift),
                 wall_s=time.time() - t_wall, complete=True)
     records.write_json(out / "meta.json", meta)

@@ -107,7 +107,7 @@ def main(argv=None):
                 constrained_modulus_Pa=m, modulus_branch=f"loading branch of cycle {last} (last, stable)",
                 modulus_range_Pa=list(M_RANGE_PA), cycles=last, peak_strains=peaks, K0=k0,
                 bulk_density_kg_m3=bulk, reference_height_m=h0, dt_s=O.dt, steps=O.iter,
-                yade_version=runtime.yade_version(), git_revision=records.git_revision(),
+                **records.provenance(),
                 wall_s=time.time() - t_wall, complete=True)
     records.write_json(out / "meta.json", meta)
     print(f"oedometer: M {m / 1e6:.2f} MPa (cycle {last}), K0 {k0:.2f}, bulk density {bulk:.0f} kg/m3, "

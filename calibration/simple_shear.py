@@ -79,7 +79,7 @@ def main(argv=None):
                 grains=len(cell.grains), packing_fraction=packing_fraction,
                 bulk_density_kg_m3=packing_fraction * mat["particles"]["density_kg_m3"],
                 servo_error_median=float(np.median(err)), servo_error_p95=float(np.percentile(err, 95)),
-                dt_s=O.dt, steps=O.iter, yade_version=runtime.yade_version(), git_revision=records.git_revision(),
+                dt_s=O.dt, steps=O.iter, **records.provenance(),
                 **feats, wall_s=time.time() - t_wall, complete=True)
     records.write_json(out / "meta.json", meta)
     print(f"simple shear {args.normal_stress:.0f} Pa, {args.cell:.0f} d cell: peak "

@@ -12,8 +12,6 @@ ROOT = os.path.dirname(os.path.dirname(SCRIPT))
 sys.path.insert(0, ROOT)
 from yade_scripts import runtime, validate  # noqa: E402
 
-if __name__ in ("__main__", "builtins"):
-    runtime.reexec_on_jemalloc()  # at most once; CORN_DEM_MALLOC=system keeps the system's
 runtime.start_run()  # first thing: close the yade launcher's servers, bound stderr
 
 

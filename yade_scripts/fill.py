@@ -325,9 +325,8 @@ class FillRun:
 
     def _meta(self, complete):
         from yade import O
-        from .runtime import allocator, yade_version
         cfg = copy.deepcopy(self.cfg)
-        return dict(kind="fill", parameters=cfg, seed=cfg["bed"]["seed"], yade_version=yade_version(), malloc=allocator(),
-                    git_revision=records.git_revision(), particles=len(self.grain_ids), thickness_m=self.t,
+        return dict(kind="fill", parameters=cfg, seed=cfg["bed"]["seed"], **records.provenance(),
+                    particles=len(self.grain_ids), thickness_m=self.t,
                     rig_width_m=RIG_WIDTH_M, force_scale=RIG_WIDTH_M / self.t, dt_s=O.dt, bed=self.bed,
                     start_tip_m=list(self.start), steps=0, wall_s=0.0, complete=complete)

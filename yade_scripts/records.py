@@ -85,6 +85,12 @@ def read_meta(folder):
     return meta
 
 
+def provenance():
+    """Return the software a record was made with: yade_version, malloc, git_revision."""
+    from .runtime import allocator, yade_version
+    return dict(yade_version=yade_version(), malloc=allocator(), git_revision=git_revision())
+
+
 def git_revision(repo=None):
     """Return the git revision of the project (with '+dirty' if modified), or 'unknown'."""
     repo = repo or Path(__file__).resolve().parents[1]

@@ -153,7 +153,9 @@ def bound_output(repeats=5, max_bytes=2_000_000):
 
 
 def start_run():
-    """First call of every entry point: close any launcher servers, bound stderr, import YADE."""
+    """First call of every entry point: start again on jemalloc (at most once), close any
+    launcher servers, bound stderr, import YADE."""
+    reexec_on_jemalloc()
     yade = import_yade()
     if "yade.remote" in sys.modules or listening_sockets():
         close_servers()
