@@ -1,4 +1,4 @@
-"""Running YADE safely: import it from plain Python, close the launcher's servers, bound output."""
+"""Running YADE safely and fast: start on jemalloc, import YADE from plain Python, close the launcher's servers, bound output."""
 import atexit
 import gc
 import os
