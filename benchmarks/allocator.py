@@ -14,12 +14,12 @@ import os
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+HERE = Path(__file__).resolve().parent
+sys.path[:0] = [str(HERE), str(HERE.parent)]
 from threads import run_case  # noqa: E402
+from yade_scripts.runtime import JEMALLOC  # noqa: E402
 
-LIBS = {"glibc": None,
-        "tcmalloc": "/usr/lib/x86_64-linux-gnu/libtcmalloc_minimal.so.4",
-        "jemalloc": "/usr/lib/x86_64-linux-gnu/libjemalloc.so.2"}
+LIBS = {"glibc": None, "tcmalloc": "/usr/lib/x86_64-linux-gnu/libtcmalloc_minimal.so.4", "jemalloc": JEMALLOC}
 
 
 def main():

@@ -35,9 +35,8 @@ def test_jemalloc_and_glibc_write_the_same_records(tmp_path, name):
     csvs = sorted(p.name for p in gl.glob("*.csv"))
     assert csvs and csvs == sorted(p.name for p in je.glob("*.csv"))
     for csv in csvs:  # bitwise: only the wall clock may differ
-        a, b = (pd.read_csv(d / csv) for d in (je, gl))
-        wall = [c for c in a.columns if c == "wall_s"]
-        pd.testing.assert_frame_equal(a.drop(columns=wall), b.drop(columns=wall), check_exact=True, obj=csv)
+        a, b = (pd.read_csv(d / csv).drop(columns="wall_s", errors="ignore") for d in (je, gl))
+        pd.testing.assert_frame_equal(a, b, check_exact=True, obj=csv)
 
 
 def test_bad_malloc_choice_is_refused(tmp_path):
