@@ -12,7 +12,11 @@ from pathlib import Path
 
 from . import engines, materials, scene
 
-CACHE_DIR = Path(os.environ.get("CORN_DEM_CACHE", Path(__file__).resolve().parents[1] / ".cache" / "beds"))
+ROOT = Path(__file__).resolve().parents[1]
+CACHE_DIR = Path(os.environ.get("CORN_DEM_CACHE", ROOT / ".cache" / "beds"))
+SHIPPED_DIR = ROOT / "studies" / "beds"
+"""Beds committed with the project (the default preset's: studies/ship_bed.py), read when the
+cache lacks them, so that a clean clone's first fill does not rain its bed."""
 SETTLE = {"unbalanced_max": 0.01, "ke_ratio_max": 1e-4, "t_min_s": 0.3, "t_min_after_strike_s": 0.05, "t_max_s": 10.0,
           "dt_safety": 1.0}
 """Settled when unbalanced force ratio < unbalanced_max and kinetic energy / (N m g d) < ke_ratio_max,
@@ -221,7 +225,7 @@ def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True, cut_f
     grain and steel material ids, wall ids, surface height, bulk density and the cache key.
     """
     key = bed_key(mat, length, depth, overfill, seed, cut_from, top_lift)
-    path = CACHE_DIR / f"bed-{key}.yade.gz"
+    path = stored_bed(key) if cache else CACHE_DIR / f"bed-{key}.yade.gz"
     info_path = path.with_suffix(".json")
     if not (cache and path.exists() and info_path.exists()):
         if cut_from is None:
@@ -240,8 +244,18 @@ def make_bed(O, mat, length, depth, overfill, seed, log=print, cache=True, cut_f
     # one in memory, and every run must start from the same state
     scene.load(O, path)
     info = json.loads(info_path.read_text())
-    log(f"bed: {info['grains']} grains from {path.name}")
+    log(f"bed: {info['grains']} grains from {path.name}" + (" (shipped)" if path.parent == SHIPPED_DIR else ""))
     return info
+
+
+def stored_bed(key):
+    """Return the path of bed `key` (its info beside it, .json): the cache's, else the shipped one,
+    else where the cache would hold it."""
+    name = f"bed-{key}.yade.gz"
+    for folder in (CACHE_DIR, SHIPPED_DIR):
+        if (folder / name).exists() and (folder / name).with_suffix(".json").exists():
+            return folder / name
+    return CACHE_DIR / name
 
 
 def _settle_bed(O, mat, length, depth, overfill, seed, log, top_lift=None):

@@ -51,3 +51,14 @@ def load(O, path):
                 if k not in UNSETTABLE:
                     setattr(part, k, val)
     return True
+
+
+def state(O):
+    """Return the scene as plain tuples, equal for two scenes only if they are equal to the last bit:
+    every body's (id, radius or None, pos, ori, vel, angVel) and every real contact's (id1, id2,
+    normal force, shear force)."""
+    bodies = [(b.id, getattr(b.shape, "radius", None), *(tuple(v) for v in (b.state.pos, b.state.ori, b.state.vel,
+                                                                            b.state.angVel)))
+              for b in O.bodies]
+    contacts = [(i.id1, i.id2, tuple(i.phys.normalForce), tuple(i.phys.shearForce)) for i in O.interactions if i.isReal]
+    return bodies, contacts
