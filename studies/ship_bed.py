@@ -32,16 +32,14 @@ def main(argv=None):
     from yade import O
     from yade_scripts import fill, packing, scene
     cfg = fill.load_config(PRESET)
-    mat, bed = cfg["material"], cfg["bed"]
-    key = packing.bed_key(mat, bed["length_m"], bed["depth_m"], bed["overfill_m"], bed["seed"])
-    name = f"bed-{key}.yade.gz"
+    info = packing.bed_of(O, cfg["material"], cfg["bed"], cache=False)
+    name = f"bed-{info['key']}.yade.gz"
     shipped = packing.SHIPPED_DIR / name
     if args.check and not shipped.exists():
         present = sorted(p.name for p in packing.SHIPPED_DIR.glob("bed-*.yade.gz"))
         print(f"not shipped: the {PRESET} preset's bed is now {name}; studies/beds/ holds {present or 'none'} "
               "(run studies/ship_bed.py and commit it)")
         return 1
-    info = packing.bed_of(O, mat, bed, cache=False)
     if args.check:
         fresh = scene.state(O)
         scene.load(O, shipped)
@@ -58,7 +56,7 @@ def main(argv=None):
         shutil.copyfile(src, tmp)
         os.replace(tmp, packing.SHIPPED_DIR / src.name)
     for old in packing.SHIPPED_DIR.glob("bed-*"):
-        if not old.name.startswith(f"bed-{key}."):
+        if not old.name.startswith(f"bed-{info['key']}."):
             old.unlink()
     print(f"shipped: {name} ({info['grains']} grains, {shipped.stat().st_size / 1e6:.1f} MB) in studies/beds/")
     return 0
