@@ -4,6 +4,8 @@ the cost.
 
   /usr/bin/python3 benchmarks/time_step.py [--safety 0.4 0.6 0.8 1.0 1.4 2.0] [--seeds 1 2 3]
   /usr/bin/python3 benchmarks/time_step.py --preset default --safety 0.6 0.8 1.0 --seeds 1 2 3 4 5
+  /usr/bin/python3 benchmarks/time_step.py --preset default --safety 0.8 0.9 --seeds 1 2 3 5 6 7 8 \
+      --reference 0.8 --reference-table studies/results/domain-size-1.7x0.469-large-7seeds.csv
 
 dt = safety x sqrt(m_min / k), k = kn_max (1 + 2 ks/kn (1 + alphaKr)) (packing.stable_dt). The
 change of the mean draft and the final fill against the reference safety (default: the smallest)
@@ -13,9 +15,12 @@ as much as two seeds, README "Domain size"), and paired_ratio_interval's over th
 goes unstable stops itself (yade_scripts/recorders.stable) and is listed as such, with where it
 stopped. Fills run two at a time in the studies' fill store
 (studies/batch.py), so their wall times are taken side by side. --material runs another material
-and names the files after it. Writes time_step-<preset>[-<material>].csv, -summary.csv and .png to --out.
+and names the files after it. --reference-table takes the reference safety's fills from a stored
+domain study table (studies/domain_study.py: its rows of --preset, made at the preset's own time
+step and speed) instead of running them again; their drag's steps and wall time are not in it. Writes time_step-<preset>[-<material>].csv, -summary.csv and .png to --out.
 """
 import concurrent.futures as cf
+import json
 import math
 import subprocess
 import sys
@@ -52,6 +57,33 @@ def run(job, runs):
                 fill_mass_kg=meta["summary"]["fill_mass_kg"], window_mm=f"{lo:g}-{hi:g}", run=folder.name, note="")
 
 
+def table_rows(path, preset, safety, seeds):
+    """Return run()'s rows of the fills of `preset` and `seeds` in a domain study table (CSV, with its
+    JSON beside it), taken as the fills at `safety`: their mean draft over 600-800 mm and fill at
+    800 mm; raises InputError unless the table's fills ran at that safety, the preset's speed and 800 mm."""
+    from yade_scripts.fill import read_preset
+    path = Path(path)
+    if not path.is_file() or not path.with_suffix(".json").is_file():
+        raise validate.InputError(f"--reference-table: {str(path)!r} is not a domain study table (CSV and JSON)")
+    meta = json.loads(path.with_suffix(".json").read_text())
+    run = read_preset(preset)["run"]
+    made_at = meta.get("dt_safety") or run["dt_safety"]
+    if made_at != safety or meta.get("speed_mm_s") is not None or meta.get("window_mm") != [600, 800] \
+            or run["distance_m"] != 0.8:
+        raise validate.InputError(f"--reference-table: its fills ran at safety {made_at:g} (or another speed or "
+                                  f"window), not the --reference {safety:g} at {preset}'s speed over 600-800 mm")
+    t = pd.read_csv(path)
+    t = t[t.preset == preset]
+    missing = sorted(set(seeds) - set(t.seed))
+    if missing:
+        raise validate.InputError(f"--reference-table: no {preset} fill of seed {missing[0]} (it has seeds "
+                                  f"{', '.join(map(str, sorted(set(t.seed)))) or 'none'})")
+    t = t[t.seed.isin(seeds)]
+    return [dict(safety=safety, seed=int(r.seed), stable=True, dt_s=math.nan, drag_steps=math.nan,
+                 drag_wall_s=math.nan, draft_N=r.mean_draft_N_600_800, fill_mass_kg=r.fill_kg_800,
+                 window_mm="600-800", run=r.run, note=f"from {path.name}") for r in t.itertuples()]
+
+
 def summary(df, reference):
     """Return one row per safety: seeds, mean draft and fill, and their change (%) against `reference`
     with the standard error and the 95 % half width (none for the reference itself), unpaired and,
@@ -83,15 +115,20 @@ def main():
     ap.add_argument("--preset", default="quick")
     ap.add_argument("--material", help="material file (default: the preset's)")
     ap.add_argument("--reference", type=float, help="safety the changes are taken against (default: the smallest)")
+    ap.add_argument("--reference-table", help="domain study table (CSV) whose fills of --preset stand for the "
+                                              "--reference safety's, which are then not run")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"), help="folder of the tables and chart")
     batch.add_options(ap, dt_safety=False)
     args = ap.parse_args()
     reference = min(args.safety) if args.reference is None else args.reference
     validate.choice("--reference", reference, args.safety)
+    if args.reference_table and args.material:
+        raise validate.InputError("--material: a --reference-table holds the preset's own material's fills")
+    known = [] if args.reference_table is None else table_rows(args.reference_table, args.preset, reference, args.seeds)
     jobs = [dict(preset=args.preset, material=args.material, seed=s, dt_safety=x)
-            for x in args.safety for s in args.seeds]
+            for x in args.safety for s in args.seeds if not (known and x == reference)]
     with cf.ThreadPoolExecutor(2) as pool:  # two fills at a time, each failing on its own
-        df = pd.DataFrame(pool.map(lambda job: run(job, args.runs), jobs))
+        df = pd.DataFrame(known + list(pool.map(lambda job: run(job, args.runs), jobs)))
     name = f"time_step-{args.preset}" + (f"-{Path(args.material).stem}" if args.material else "")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -121,4 +158,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    validate.cli_main(main)

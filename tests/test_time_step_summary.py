@@ -34,3 +34,17 @@ def test_paired_change_uses_the_seeds_stable_at_both_and_cancels_the_seed_scatte
     assert at.steps_ratio == 0.5
     ref = g.loc[0.4]
     assert ref.draft_change_pct == 0 and math.isnan(ref.draft_paired_se_pct)
+
+
+TABLE = "studies/results/domain-size-1.7x0.469-large-7seeds.csv"
+
+
+def test_reference_table_gives_the_domain_studys_default_fills_and_refuses_another_safety():
+    from benchmarks.time_step import table_rows
+    from yade_scripts.validate import InputError
+    rows = table_rows(TABLE, "default", 0.8, [1, 3])
+    assert [(r["seed"], r["draft_N"], r["fill_mass_kg"]) for r in rows] == [(1, 78.04, 3.501), (3, 74.51, 3.498)]
+    with pytest.raises(InputError, match="--reference-table: its fills ran at safety 0.8"):
+        table_rows(TABLE, "default", 0.9, [1])
+    with pytest.raises(InputError, match="no default fill of seed 4"):
+        table_rows(TABLE, "default", 0.8, [1, 4])
