@@ -7,8 +7,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-from matplotlib.collections import PatchCollection  # noqa: E402
-from matplotlib.patches import Circle  # noqa: E402
+from matplotlib.collections import EllipseCollection  # noqa: E402
 
 from yade_scripts import bucket as bucket_mod  # noqa: E402  (pure geometry, no YADE)
 
@@ -23,14 +22,17 @@ def _bucket_outline(meta, force, d_mm):
 
 
 def _discs(ax, df, values, cmap, vmin, vmax, label):
-    circles = [Circle((x, y), r) for x, y, r in zip(df.x_mm, df.y_mm, df.r_mm)]
-    pc = PatchCollection(circles, cmap=cmap, linewidths=0)
-    pc.set_array(np.asarray(values))
-    pc.set_clim(vmin, vmax)
-    ax.add_collection(pc)
+    """Draw the grains as discs of their radius in data units, coloured by `values`."""
+    d = 2 * df.r_mm.to_numpy()
+    discs = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=df[["x_mm", "y_mm"]].to_numpy(),
+                              offset_transform=ax.transData, cmap=cmap, linewidths=0)
+    discs.set_array(np.asarray(values))
+    discs.set_clim(vmin, vmax)
+    ax.add_collection(discs)
     ax.set_aspect("equal")
-    ax.autoscale_view()
-    plt.colorbar(pc, ax=ax, label=label, shrink=0.7)
+    ax.set_xlim(df.x_mm.min() - d.max(), df.x_mm.max() + d.max())
+    ax.set_ylim(df.y_mm.min() - d.max(), df.y_mm.max() + d.max())
+    plt.colorbar(discs, ax=ax, label=label, shrink=0.7)
 
 
 def plot_force(folder, ax=None, label=None, color="C0"):
