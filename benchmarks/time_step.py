@@ -16,11 +16,11 @@ goes unstable stops itself (yade_scripts/recorders.stable) and is listed as such
 stopped. Fills run two at a time in the studies' fill store
 (studies/batch.py), so their wall times are taken side by side. --material runs another material
 and names the files after it. --reference-table takes the reference safety's fills from a stored
-domain study table (studies/domain_study.py: its rows of --preset, made at the preset's own time
-step and speed) instead of running them again; their drag's steps and wall time are not in it. Writes time_step-<preset>[-<material>].csv, -summary.csv and .png to --out.
+domain study table (studies/domain_study.py: its rows of --preset, checked to be the fills the
+store would make today) instead of running them again; their drag's steps and wall time are not
+in it. Writes time_step-<preset>[-<material>].csv, -summary.csv and .png to --out.
 """
 import concurrent.futures as cf
-import json
 import math
 import subprocess
 import sys
@@ -58,20 +58,13 @@ def run(job, runs):
 
 
 def table_rows(path, preset, safety, seeds):
-    """Return run()'s rows of the fills of `preset` and `seeds` in a domain study table (CSV, with its
-    JSON beside it), taken as the fills at `safety`: their mean draft over 600-800 mm and fill at
-    800 mm; raises InputError unless the table's fills ran at that safety, the preset's speed and 800 mm."""
-    from yade_scripts.fill import read_preset
+    """Return run()'s rows of the fills of `preset` and `seeds` in a domain study table (CSV), taken
+    as the fills at `safety`: their mean draft over 600-800 mm and fill at 800 mm. Raises InputError
+    unless each row's run is the fill the store would make of today's preset at that safety (the
+    same parameters key: scene, material, speed, distance and time step)."""
     path = Path(path)
-    if not path.is_file() or not path.with_suffix(".json").is_file():
-        raise validate.InputError(f"--reference-table: {str(path)!r} is not a domain study table (CSV and JSON)")
-    meta = json.loads(path.with_suffix(".json").read_text())
-    run = read_preset(preset)["run"]
-    made_at = meta.get("dt_safety") or run["dt_safety"]
-    if made_at != safety or meta.get("speed_mm_s") is not None or meta.get("window_mm") != [600, 800] \
-            or run["distance_m"] != 0.8:
-        raise validate.InputError(f"--reference-table: its fills ran at safety {made_at:g} (or another speed or "
-                                  f"window), not the --reference {safety:g} at {preset}'s speed over 600-800 mm")
+    if not path.is_file():
+        raise validate.InputError(f"--reference-table: {str(path)!r} is not a file")
     t = pd.read_csv(path)
     t = t[t.preset == preset]
     missing = sorted(set(seeds) - set(t.seed))
@@ -79,6 +72,11 @@ def table_rows(path, preset, safety, seeds):
         raise validate.InputError(f"--reference-table: no {preset} fill of seed {missing[0]} (it has seeds "
                                   f"{', '.join(map(str, sorted(set(t.seed)))) or 'none'})")
     t = t[t.seed.isin(seeds)]
+    for r in t.itertuples():
+        today = batch.run_name(preset, seed=int(r.seed), dt_safety=safety)
+        if r.run != today:
+            raise validate.InputError(f"--reference-table: its seed-{r.seed} fill {r.run} is not today's {preset} "
+                                      f"at safety {safety:g} ({today})")
     return [dict(safety=safety, seed=int(r.seed), stable=True, dt_s=math.nan, drag_steps=math.nan,
                  drag_wall_s=math.nan, draft_N=r.mean_draft_N_600_800, fill_mass_kg=r.fill_kg_800,
                  window_mm="600-800", run=r.run, note=f"from {path.name}") for r in t.itertuples()]

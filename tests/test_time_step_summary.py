@@ -44,7 +44,7 @@ def test_reference_table_gives_the_domain_studys_default_fills_and_refuses_anoth
     from yade_scripts.validate import InputError
     rows = table_rows(TABLE, "default", 0.8, [1, 3])
     assert [(r["seed"], r["draft_N"], r["fill_mass_kg"]) for r in rows] == [(1, 78.04, 3.501), (3, 74.51, 3.498)]
-    with pytest.raises(InputError, match="--reference-table: its fills ran at safety 0.8"):
+    with pytest.raises(InputError, match="--reference-table: its seed-1 fill corn-no-rolling-s1-2c77865d1c is not"):
         table_rows(TABLE, "default", 0.9, [1])
     with pytest.raises(InputError, match="no default fill of seed 4"):
         table_rows(TABLE, "default", 0.8, [1, 4])
