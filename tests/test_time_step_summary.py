@@ -1,5 +1,6 @@
 """The time-step benchmark's summary (no YADE): changes against the reference safety, unpaired and paired."""
 import math
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -36,7 +37,7 @@ def test_paired_change_uses_the_seeds_stable_at_both_and_cancels_the_seed_scatte
     assert ref.draft_change_pct == 0 and math.isnan(ref.draft_paired_se_pct)
 
 
-TABLE = "studies/results/domain-size-1.7x0.469-large-7seeds.csv"
+TABLE = Path(__file__).resolve().parents[1] / "studies/results/domain-size-1.7x0.469-large-7seeds.csv"
 
 
 def test_reference_table_gives_the_domain_studys_default_fills_and_refuses_another_safety():
