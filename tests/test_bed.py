@@ -1,5 +1,6 @@
 """The bed: rained deeper than asked, struck off flat at its depth, settled; or cut to length from a longer one (yade_scripts/packing.py)."""
 import math
+import statistics
 
 import pytest
 
@@ -170,3 +171,43 @@ def test_a_scene_that_cannot_be_remade_is_left_as_o_load_made_it(yade_O, tmp_pat
     yade_O.save(str(path))
     assert scene.load(yade_O, path) is False
     assert yade_O.interactions[0, ball].isReal and tuple(yade_O.bodies[ball].state.pos) == (1.5, 0.009, 0)
+
+
+@pytest.mark.parametrize("rolling", [False, True])
+def test_a_scene_in_space_order_is_the_same_scene_renumbered(yade_O, tmp_path, monkeypatch, rolling):
+    """scene.order_in_space renumbers the grains along a Z-order curve and keeps the walls' ids; after
+    300 steps the grains are where the same grains are in the scene as stored, to round-off, and
+    the contacts are the same pairs with the same forces. Measured: 2.4e-14 m and 1.7e-15 m at
+    most, forces within 1.2e-10 and 5.6e-11 of the largest; bounded at 1e-9 m (a 20-millionth
+    of a grain) and 1e-6, far below what a flipped contact normal or a lost contact would do."""
+    from yade_scripts import engines, scene
+    monkeypatch.setattr(packing, "CACHE_DIR", tmp_path)
+    mat = materials.load(ROOT / "calibration/materials/corn-rolling.toml" if rolling else
+                         ROOT / "tests/reference/quick-material.toml")
+    mat["particles"]["d_mean_m"] = d = 0.02
+    info = packing.make_bed(yade_O, mat, 0.8, 0.16, 0.032, seed=3, log=lambda *a: None)
+    saved = tmp_path / f"bed-{info['key']}.yade.gz"
+
+    def run(order):
+        scene.load(yade_O, saved)
+        new_id = scene.order_in_space(yade_O, d) if order else {b.id: b.id for b in yade_O.bodies}
+        yade_O.engines = engines.standard(mat, info["grain_mat"], info["steel_mat"])
+        yade_O.dt = packing.stable_dt(mat, 0.8)
+        engines.advance(yade_O, 300)
+        old_of = {n: o for o, n in new_id.items()}
+        pos = {old_of[b.id]: tuple(b.state.pos) for b in yade_O.bodies}
+        forces = {frozenset((old_of[i.id1], old_of[i.id2])): i.phys.normalForce.norm() for i in yade_O.interactions
+                  if i.isReal}
+        return new_id, pos, forces
+
+    ids, pos, forces = run(True)
+    _, pos0, forces0 = run(False)
+    assert all(ids[w] == w for w in info["walls"])
+    grains = sorted(i for i in ids if i not in info["walls"])
+    assert sorted(ids[i] for i in grains) == [i for i in range(len(ids)) if i not in info["walls"]]  # no holes
+    # a grain's neighbour in id is its neighbour in space (in the rain's order: a random grain's)
+    order = sorted(grains, key=ids.get)
+    assert statistics.median(math.dist(pos0[a], pos0[b]) for a, b in zip(order, order[1:])) < 2 * d
+    assert max(math.dist(pos[i], pos0[i]) for i in pos0) < 1e-9
+    assert forces.keys() == forces0.keys()
+    assert max(abs(forces[k] - forces0[k]) for k in forces0) < 1e-6 * max(forces0.values())

@@ -32,8 +32,14 @@ SECTIONS = {
     "bucket": set(bucket_mod.DEFAULTS),
     "motion": {"mode", "speed_m_s", "start_x_m", "engage_m", "dig_angle_deg", "max_depth_m",
                "effective_weight_N", "bucket_mass_kg", "path_file", "slow_from_m", "slow_speed_m_s"},
-    "run": {"distance_m", "sample_m", "snapshot_every_m", "pdr_step_m", "checkpoint_every_m", "dt_safety"},
+    "run": {"distance_m", "sample_m", "snapshot_every_m", "pdr_step_m", "checkpoint_every_m", "dt_safety",
+            "body_order"},
 }
+
+
+BODY_ORDERS = ("stored", "space")
+"""run.body_order: the grains' ids as the bed's file holds them (the rain's random order; every fill
+before the twenty-fifth session) or renumbered in space (scene.order_in_space), which runs faster."""
 
 
 def preset_names():
@@ -123,6 +129,8 @@ def check_config(cfg):
     v.number("run.snapshot_every_m", run["snapshot_every_m"], lo=run["sample_m"])
     v.number("run.pdr_step_m", run["pdr_step_m"], lo=run["sample_m"], hi=0.05)
     v.number("run.checkpoint_every_m", run["checkpoint_every_m"], lo=run["sample_m"])
+    v.choice("run.body_order", run.get("body_order", "stored"), BODY_ORDERS)  # absent: "stored", so the keys
+    # of the fills stored before it existed still name them (studies/batch.parameters_key)
     if mo.get("path_file"):
         motion.read_path(mo["path_file"])
     return cfg
@@ -159,6 +167,8 @@ class FillRun:
         self.start = (x0, surf - mo["engage_m"])
         bk = bucket_mod.Bucket.build(O, self.cfg["bucket"], self.bed["steel_mat"], self.start, self.t)
         removed = self._clear_bucket(O, bk)
+        if self.cfg["run"].get("body_order") == "space":
+            scene.order_in_space(O, self.mat["particles"]["d_mean_m"])
         self.log(f"bucket: tooth at x {x0 * 1e3:.0f} mm, {mo['engage_m'] * 1e3:.0f} mm below the surface "
                  f"({surf * 1e3:.1f} mm); {removed} overlapping grains removed")
         O.engines = engines.standard(self.mat, self.bed["grain_mat"], self.bed["steel_mat"])

@@ -25,25 +25,65 @@ def load(O, path):
     """O.load(path), then re-make its bodies and real contacts in fresh memory (same ids, same state);
     return whether it could. It cannot when a facet's contact is past the facet's edge (YADE will
     not make it, and the next step drops it): then the scene is O.load's, which runs the same."""
+    O.load(str(path))
+    if _remake(O, {b.id: b.id for b in O.bodies}):
+        return True
+    O.load(str(path))
+    return False
+
+
+def order_in_space(O, cell_m):
+    """Re-make the scene in fresh memory with its spheres renumbered along a Z-order curve of
+    square cells `cell_m` wide (ties by x, then y), in the lowest ids other bodies leave free,
+    and the contacts in the order of their new ids; other bodies keep their ids. Return
+    {old id: new id}.
+
+    Why: a rained bed's ids follow makeCloud's random order, so neighbours sit far apart in memory
+    and every contact's two bodies are two cache misses. The same bed in this order ran its
+    bare loop in x 0.71-0.77 the CPU time per step (README "Bodies in space order"). Same
+    positions, velocities and contact forces: only the order of floating-point sums changes."""
+    spheres = sorted((b for b in O.bodies if hasattr(b.shape, "radius")), key=lambda b: _z_order(b, cell_m))
+    others = {b.id for b in O.bodies if not hasattr(b.shape, "radius")}
+    free = (i for i in range(len(spheres) + len(others)) if i not in others)
+    new_id = {b.id: next(free) for b in spheres}
+    new_id.update({i: i for i in others})
+    if not _remake(O, new_id):
+        raise RuntimeError("scene.order_in_space: a contact past a facet's edge cannot be made anew")
+    return new_id
+
+
+def _z_order(b, cell_m):
+    """Return a sphere's sort key: its cell's Z-order (Morton) index, then x, then y."""
+    x, y = b.state.pos[0], b.state.pos[1]
+    ix, iy, z = int((x + 100.0) / cell_m), int((y + 100.0) / cell_m), 0
+    for bit in range(24):
+        z |= ((ix >> bit) & 1) << (2 * bit) | ((iy >> bit) & 1) << (2 * bit + 1)
+    return z, x, y
+
+
+def _remake(O, new_id):
+    """Re-make every body under id new_id[old] and every real contact between the same bodies (in
+    the container's order if ids are kept, else by new ids), with their state; return False if a
+    contact cannot be made (the scene is then half made)."""
     from yade import utils
     from yade.wrapper import Body
-    O.load(str(path))
     old = list(O.bodies)
-    contacts = [(i.id1, i.id2, i.geom.dict(), i.phys.dict(), i.iterMadeReal, i.iterBorn)
+    contacts = [(new_id[i.id1], new_id[i.id2], i.geom.dict(), i.phys.dict(), i.iterMadeReal, i.iterBorn)
                 for i in O.interactions if i.isReal]
+    if any(k != val for k, val in new_id.items()):
+        contacts.sort(key=lambda c: (min(c[0], c[1]), max(c[0], c[1])))
     O.interactions.clear()
     O.bodies.clear()  # `old` keeps them alive: the new ones take fresh memory, not their places
-    for b in old:
+    for b in sorted(old, key=lambda b: new_id[b.id]):
         new = Body(shape=type(b.shape)(**b.shape.dict()), state=type(b.state)(**b.state.dict()), material=b.material,
                    groupMask=b.groupMask, flags=b.flags)
         if b.bound is not None:
             new.bound = type(b.bound)(**b.bound.dict())
-        O.bodies.insertAtId(new, b.id)
+        O.bodies.insertAtId(new, new_id[b.id])
     for id1, id2, geom, phys, made, born in contacts:
         try:
             i = utils.createInteraction(id1, id2)
         except RuntimeError:
-            O.load(str(path))
             return False
         i.iterMadeReal, i.iterBorn = made, born  # the rolling law restarts the shear force of a fresh contact
         for part, saved in ((i.geom, geom), (i.phys, phys)):
