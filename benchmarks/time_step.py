@@ -5,11 +5,11 @@ the cost.
   /usr/bin/python3 benchmarks/time_step.py [--safety 0.4 0.6 0.8 1.0 1.4 2.0] [--seeds 1 2 3]
   /usr/bin/python3 benchmarks/time_step.py --preset default --safety 0.6 0.8 1.0 --seeds 1 2 3 4 5
   /usr/bin/python3 benchmarks/time_step.py --preset default --safety 0.8 0.9 --seeds 1 2 3 5 6 7 8 \
-      --reference 0.8 --reference-table studies/results/domain-size-1.7x0.469-large-7seeds.csv
+      --reference 0.8 --reference-table studies/results/domain-size-1.7x0.469-large-7seeds.csv --body-order stored
 
 dt = safety x sqrt(m_min / k), k = kn_max (1 + 2 ks/kn (1 + alphaKr)) (packing.stable_dt). The
 change of the mean draft and the final fill against the reference safety (default: the smallest)
-is postproc.stats.ratio_interval's, unpaired (the chart's: two fills on the same grains can scatter
+is postproc.stats.change_table's: ratio_interval's, unpaired (the chart's: two fills on the same grains can scatter
 as much as two seeds, README "Domain size"), and paired_ratio_interval's over the seeds run at both
 (the summary's *_paired_* columns: a seed's fills share its bed and may correlate). A run that
 goes unstable stops itself (yade_scripts/recorders.stable) and is listed as such, with where it
@@ -18,11 +18,11 @@ stopped. Fills run two at a time in the studies' fill store
 and names the files after it. --reference-table takes the reference safety's fills from a stored
 domain study table (studies/domain_study.py: its rows of --preset, checked to be the fills the
 store would make today) instead of running them again; their drag's steps and wall time are not
-in it. Writes time_step-<preset>[-<material>].csv, -summary.csv and .png to --out.
+in it. --body-order runs every fill in that order (run.body_order; the domain tables before the
+twenty-fifth session hold "stored" fills). Writes time_step-<preset>[-<material>].csv, -summary.csv and .png to --out.
 """
 import concurrent.futures as cf
 import math
-import subprocess
 import sys
 from pathlib import Path
 
@@ -34,34 +34,18 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from postproc.records import load_fill, windowed_mean  # noqa: E402
-from postproc.stats import paired_ratio_interval, ratio_interval  # noqa: E402
+from postproc.stats import change_table  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import validate  # noqa: E402
+from yade_scripts.fill import BODY_ORDERS  # noqa: E402
 
 
-def run(job, runs):
-    """Return one result row of a fill job (studies/batch.py), running the fill unless its record is complete."""
-    row = dict(safety=job["dt_safety"], seed=job["seed"])
-    folder = Path(runs) / batch.run_name(**job)
-    try:
-        batch.fill(folder, batch.fill_args(**job))
-    except subprocess.CalledProcessError:  # fill.py stopped: its last line (in the run's log) says why
-        why = [line for line in folder.with_suffix(".log").read_text().splitlines() if line.strip()] or ["?"]
-        return dict(row, stable=False, note=why[-1][:160])
-    meta, force = load_fill(folder)
-    lo, hi = meta["summary"]["window_mm"]
-    first, last = force.iloc[0], force.iloc[-1]  # from the first sample on: the bed's steps and time are not the drag's
-    return dict(row, stable=True, dt_s=meta["dt_s"], drag_steps=int(last.steps - first.steps),
-                drag_wall_s=float(last.wall_s - first.wall_s), draft_N=windowed_mean(force, "draft_N", lo, hi),
-                fill_mass_kg=meta["summary"]["fill_mass_kg"], window_mm=f"{lo:g}-{hi:g}", run=folder.name, note="")
-
-
-def table_rows(path, preset, safety, seeds):
-    """Return run()'s rows of the fills of `preset` and `seeds` in a domain study table (CSV), taken
-    as the fills at `safety`: their mean draft over 600-800 mm and fill at 800 mm. Raises InputError
-    unless each row's run is the fill the store would make of today's preset at that safety (the
-    same parameters key: scene, material, speed, distance and time step)."""
+def table_rows(path, preset, safety, seeds, body_order=None):
+    """Return batch.result_row's rows (with `safety`) of the fills of `preset` and `seeds` in a domain
+    study table (CSV), taken as the fills at `safety`: their mean draft over 600-800 mm and fill at
+    800 mm. Raises InputError unless each row's run is the fill the store would make of today's
+    preset at that safety and body order (default: the preset's), the same parameters key: scene,
+    material, speed, distance, time step and body order."""
     path = Path(path)
     if not path.is_file():
         raise validate.InputError(f"--reference-table: {str(path)!r} is not a file")
@@ -73,37 +57,14 @@ def table_rows(path, preset, safety, seeds):
                                   f"{', '.join(map(str, sorted(set(t.seed)))) or 'none'})")
     t = t[t.seed.isin(seeds)]
     for r in t.itertuples():
-        today = batch.run_name(preset, seed=int(r.seed), dt_safety=safety)
+        today = batch.run_name(preset, seed=int(r.seed), dt_safety=safety, body_order=body_order)
         if r.run != today:
             raise validate.InputError(f"--reference-table: its seed-{r.seed} fill {r.run} is not today's {preset} "
-                                      f"at safety {safety:g} ({today})")
+                                      f"at safety {safety:g}" + (f", body order {body_order}" if body_order else "")
+                                      + f" ({today})")
     return [dict(safety=safety, seed=int(r.seed), stable=True, dt_s=math.nan, drag_steps=math.nan,
                  drag_wall_s=math.nan, draft_N=r.mean_draft_N_600_800, fill_mass_kg=r.fill_kg_800,
                  window_mm="600-800", run=r.run, note=f"from {path.name}") for r in t.itertuples()]
-
-
-def summary(df, reference):
-    """Return one row per safety: seeds, mean draft and fill, and their change (%) against `reference`
-    with the standard error and the 95 % half width (none for the reference itself), unpaired and,
-    over the seeds stable at both safeties, paired (a seed's fills share its bed); the drag's steps
-    and wall time relative to it."""
-    ok = df[df.stable]
-    ref = ok[ok.safety == reference]
-    rows, none = [], (1.0, math.nan, math.nan)
-    for x, g in ok.groupby("safety"):
-        row = dict(safety=x, seeds=len(g), unstable=int((~df.stable & (df.safety == x)).sum()),
-                   draft_N=g.draft_N.mean(), draft_sd_N=g.draft_N.std())
-        pairs = ref.merge(g, on="seed", suffixes=("_ref", ""))
-        for col, name in (("draft_N", "draft"), ("fill_mass_kg", "fill")):
-            r, se, half = ratio_interval(ref[col], g[col]) if x != reference else none
-            rp, sep, halfp = paired_ratio_interval(pairs[f"{col}_ref"], pairs[col]) if x != reference else none
-            row.update({f"{name}_change_pct": 100 * (r - 1), f"{name}_se_pct": 100 * se, f"{name}_95_pct": 100 * half,
-                        f"{name}_paired_change_pct": 100 * (rp - 1), f"{name}_paired_se_pct": 100 * sep,
-                        f"{name}_paired_95_pct": 100 * halfp})
-        row.update(steps_ratio=g.drag_steps.mean() / ref.drag_steps.mean(), drag_wall_s=g.drag_wall_s.mean(),
-                   wall_ratio=g.drag_wall_s.mean() / ref.drag_wall_s.mean())
-        rows.append(row)
-    return pd.DataFrame(rows)
 
 
 def main():
@@ -115,6 +76,7 @@ def main():
     ap.add_argument("--reference", type=float, help="safety the changes are taken against (default: the smallest)")
     ap.add_argument("--reference-table", help="domain study table (CSV) whose fills of --preset stand for the "
                                               "--reference safety's, which are then not run")
+    ap.add_argument("--body-order", choices=BODY_ORDERS, help="of every fill (default: the preset's)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"), help="folder of the tables and chart")
     batch.add_options(ap, dt_safety=False)
     args = ap.parse_args()
@@ -122,17 +84,19 @@ def main():
     validate.choice("--reference", reference, args.safety)
     if args.reference_table and args.material:
         raise validate.InputError("--material: a --reference-table holds the preset's own material's fills")
-    known = [] if args.reference_table is None else table_rows(args.reference_table, args.preset, reference, args.seeds)
-    jobs = [dict(preset=args.preset, material=args.material, seed=s, dt_safety=x)
+    known = [] if args.reference_table is None else \
+        table_rows(args.reference_table, args.preset, reference, args.seeds, args.body_order)
+    jobs = [dict(preset=args.preset, material=args.material, seed=s, dt_safety=x, body_order=args.body_order)
             for x in args.safety for s in args.seeds if not (known and x == reference)]
     with cf.ThreadPoolExecutor(2) as pool:  # two fills at a time, each failing on its own
-        df = pd.DataFrame(known + list(pool.map(lambda job: run(job, args.runs), jobs)))
+        df = pd.DataFrame(known + list(pool.map(lambda job: dict(safety=job["dt_safety"],
+                                                                 **batch.result_row(job, args.runs)), jobs)))
     name = f"time_step-{args.preset}" + (f"-{Path(args.material).stem}" if args.material else "")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     df.to_csv(out / f"{name}.csv", index=False)
     print(df.drop(columns=["run"], errors="ignore").to_string(index=False))
-    g = summary(df, reference)
+    g = change_table(df, "safety", reference)
     g.to_csv(out / f"{name}-summary.csv", index=False)
     print(f"change against safety {reference:g} (se: standard error; 95: half width of the 95 % interval)")
     print(g.round(3).to_string(index=False))

@@ -2,6 +2,7 @@
 import math
 
 import numpy as np
+import pandas as pd
 from scipy import stats
 
 
@@ -44,6 +45,31 @@ def paired_ratio_interval(a, b, confidence=0.95):
 def ratio_of_means(a, b):
     """Return (mean(b) / mean(a), its standard error): ratio_interval without the interval."""
     return ratio_interval(a, b)[:2]
+
+
+def change_table(df, by, reference):
+    """Return one row per value of column `by` of a table of fills (studies/batch.result_row's rows):
+    seeds, unstable ones, mean draft and its sd, the change (%) of the draft and the fill against
+    `by` = `reference` with the standard error and the 95 % half width (none for the reference
+    itself), unpaired and, over the seeds stable at both, paired (a seed's fills share its bed);
+    the drag's steps and wall time relative to the reference's."""
+    ok = df[df.stable]
+    ref = ok[ok[by] == reference]
+    rows, none = [], (1.0, math.nan, math.nan)
+    for x, g in ok.groupby(by):
+        row = {by: x, "seeds": len(g), "unstable": int((~df.stable & (df[by] == x)).sum()),
+               "draft_N": g.draft_N.mean(), "draft_sd_N": g.draft_N.std()}
+        pairs = ref.merge(g, on="seed", suffixes=("_ref", ""))
+        for col, name in (("draft_N", "draft"), ("fill_mass_kg", "fill")):
+            r, se, half = ratio_interval(ref[col], g[col]) if x != reference else none
+            rp, sep, halfp = paired_ratio_interval(pairs[f"{col}_ref"], pairs[col]) if x != reference else none
+            row.update({f"{name}_change_pct": 100 * (r - 1), f"{name}_se_pct": 100 * se, f"{name}_95_pct": 100 * half,
+                        f"{name}_paired_change_pct": 100 * (rp - 1), f"{name}_paired_se_pct": 100 * sep,
+                        f"{name}_paired_95_pct": 100 * halfp})
+        row.update(steps_ratio=g.drag_steps.mean() / ref.drag_steps.mean(), drag_wall_s=g.drag_wall_s.mean(),
+                   wall_ratio=g.drag_wall_s.mean() / ref.drag_wall_s.mean())
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def least_squares(x, y):

@@ -35,28 +35,29 @@ def parameters_key(parameters):
     return hashlib.sha256(json.dumps(p, sort_keys=True).encode()).hexdigest()[:10]
 
 
-def _overrides(seed, distance_mm, speed_mm_s, dt_safety):
-    """Return fill.load_config's overrides of a seed and, if given, a drag distance, speed and time-step safety."""
+def _overrides(seed, distance_mm, speed_mm_s, dt_safety, body_order):
+    """Return fill.load_config's overrides of a seed and, if given, a drag distance, speed, time-step
+    safety and body order."""
     run = {} if distance_mm is None else {"distance_m": distance_mm / 1e3}
-    if dt_safety is not None:
-        run["dt_safety"] = dt_safety
+    run.update({k: val for k, val in (("dt_safety", dt_safety), ("body_order", body_order)) if val is not None})
     return {"bed": {"seed": seed}, "run": run,
             "motion": {} if speed_mm_s is None else {"speed_m_s": speed_mm_s / 1e3}}
 
 
-def run_name(preset, material=None, seed=1, distance_mm=None, speed_mm_s=None, dt_safety=None):
+def run_name(preset, material=None, seed=1, distance_mm=None, speed_mm_s=None, dt_safety=None, body_order=None):
     """Return the folder name of a fill (material: a file, default the preset's):
     <material name>-s<seed>-<parameters_key>."""
     from yade_scripts.fill import load_config
     cfg = load_config(preset, None if material is None else str(material),
-                      _overrides(seed, distance_mm, speed_mm_s, dt_safety))
+                      _overrides(seed, distance_mm, speed_mm_s, dt_safety, body_order))
     return f"{cfg['material']['name']}-s{seed}-{parameters_key(cfg)}"
 
 
-def fill_args(preset, material=None, seed=1, distance_mm=None, speed_mm_s=None, dt_safety=None):
+def fill_args(preset, material=None, seed=1, distance_mm=None, speed_mm_s=None, dt_safety=None, body_order=None):
     """Return the fill.py arguments of that fill (no figures: the studies draw their own)."""
     args = ["--preset", preset, "--seed", seed, "--no-figures"] + ([] if material is None else ["--material", material])
-    for flag, val in (("--distance", distance_mm), ("--speed", speed_mm_s), ("--dt-safety", dt_safety)):
+    for flag, val in (("--distance", distance_mm), ("--speed", speed_mm_s), ("--dt-safety", dt_safety),
+                      ("--body-order", body_order)):
         args += [] if val is None else [flag, val]
     return args
 
@@ -71,7 +72,7 @@ def add_options(ap, dt_safety=True):
 
 
 def store(jobs, runs=FILLS):
-    """Run the fills of {label: dict(preset, material, seed, distance_mm, speed_mm_s, dt_safety)} in the
+    """Run the fills of {label: dict(preset, material, seed, distance_mm, speed_mm_s, dt_safety, body_order)} in the
     store `runs`; return {label: run folder}."""
     folders = {k: Path(runs) / run_name(**job) for k, job in jobs.items()}
     fills({folders[k]: fill_args(**job) for k, job in jobs.items()})
@@ -101,6 +102,26 @@ def fill(run, args):
             last = next((line for line in reversed(log.read_text().splitlines()) if line.strip()), "")
             raise RuntimeError(f"fill {run.name} failed (exit {code}; {log}): {last}")
     return run
+
+
+def result_row(job, runs=FILLS):
+    """Return a fill job's result, running the fill unless its record is complete: seed, stable, dt_s,
+    the drag's steps and wall time, the mean draft (N) over the record's summary window, the fill
+    (kg), the run folder; a fill that stopped (one that went unstable says so) gives stable=False
+    and the last line of its log in `note`."""
+    from postproc.records import load_fill, windowed_mean
+    row = dict(seed=job["seed"])
+    folder = Path(runs) / run_name(**job)
+    try:
+        fill(folder, fill_args(**job))
+    except RuntimeError as e:
+        return dict(row, stable=False, note=str(e)[-160:])
+    meta, force = load_fill(folder)
+    lo, hi = meta["summary"]["window_mm"]
+    first, last = force.iloc[0], force.iloc[-1]  # from the first sample on: the bed's steps and time are not the drag's
+    return dict(row, stable=True, dt_s=meta["dt_s"], drag_steps=int(last.steps - first.steps),
+                drag_wall_s=float(last.wall_s - first.wall_s), draft_N=windowed_mean(force, "draft_N", lo, hi),
+                fill_mass_kg=meta["summary"]["fill_mass_kg"], window_mm=f"{lo:g}-{hi:g}", run=folder.name, note="")
 
 
 def fills(jobs, workers=2):

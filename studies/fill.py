@@ -16,7 +16,7 @@ runtime.start_run()  # first thing: close the yade launcher's servers, bound std
 
 
 def parse(argv):
-    from yade_scripts.fill import preset_names
+    from yade_scripts.fill import BODY_ORDERS, preset_names
     ap = validate.ArgumentParser(prog="studies/fill.py", description="2D DEM bucket filling in corn (YADE).")
     ap.add_argument("--material", help="material TOML (default: the preset's)")
     ap.add_argument("--distance", type=float, metavar="MM", help="drag distance in mm (default 800)")
@@ -24,6 +24,8 @@ def parse(argv):
     ap.add_argument("--seed", type=int, help="bed seed (default: preset)")
     ap.add_argument("--preset", default="default", help=f"one of: {', '.join(preset_names())}")
     ap.add_argument("--dt-safety", type=float, metavar="X", help="time step / sqrt(m_min / k) (default: preset)")
+    ap.add_argument("--body-order", choices=BODY_ORDERS, help="grain ids as the bed holds them or renumbered in "
+                                                              "space (default: preset)")
     ap.add_argument("--mode", choices=("path", "free"), help="vertical motion: prescribed path or free")
     ap.add_argument("--path", metavar="CSV", help="path file (disp_mm, dx_mm, dy_mm, rot_deg)")
     ap.add_argument("--out", help="output folder (default runs/fill-<preset>)")
@@ -42,7 +44,7 @@ def main(argv=None):
         over["run"]["distance_m"] = args.distance / 1e3  # range checked in fill.check_config
     if args.speed is not None:
         over["motion"]["speed_m_s"] = args.speed / 1e3
-    over["run"]["dt_safety"] = args.dt_safety
+    over["run"].update(dt_safety=args.dt_safety, body_order=args.body_order)
     cfg = fill.load_config(args.preset, args.material, over)
     out = records.prepare_out_dir(args.out or os.path.join("runs", f"fill-{args.preset}"), args.force, args.resume)
     if args.resume:

@@ -1,11 +1,12 @@
-"""The time-step benchmark's summary (no YADE): changes against the reference safety, unpaired and paired."""
+"""The time-step benchmark's summary (postproc.stats.change_table, no YADE): changes against the
+reference safety, unpaired and paired; its reference table's check."""
 import math
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
-from benchmarks.time_step import summary
+from postproc.stats import change_table
 
 
 def sweep():
@@ -22,7 +23,7 @@ def sweep():
 
 
 def test_paired_change_uses_the_seeds_stable_at_both_and_cancels_the_seed_scatter():
-    g = summary(sweep(), 0.4).set_index("safety")
+    g = change_table(sweep(), "safety", 0.4).set_index("safety")
     at = g.loc[0.8]
     assert at.seeds == 3 and at.unstable == 1
     # paired: seeds 1-3 only, 10 % up (and 0.1-0.3 % more seed by seed), nearly no scatter left
@@ -40,12 +41,15 @@ def test_paired_change_uses_the_seeds_stable_at_both_and_cancels_the_seed_scatte
 TABLE = Path(__file__).resolve().parents[1] / "studies/results/domain-size-1.7x0.469-large-7seeds.csv"
 
 
-def test_reference_table_gives_the_domain_studys_default_fills_and_refuses_another_safety():
+def test_reference_table_gives_the_domain_studys_default_fills_and_refuses_another_setting():
+    """The table's default fills are the default preset's at safety 0.8 in the bed's stored body
+    order; the default itself now renumbers its grains in space, a fill the table does not hold."""
     from benchmarks.time_step import table_rows
     from yade_scripts.validate import InputError
-    rows = table_rows(TABLE, "default", 0.8, [1, 3])
+    rows = table_rows(TABLE, "default", 0.8, [1, 3], body_order="stored")
     assert [(r["seed"], r["draft_N"], r["fill_mass_kg"]) for r in rows] == [(1, 78.04, 3.501), (3, 74.51, 3.498)]
-    with pytest.raises(InputError, match="--reference-table: its seed-1 fill corn-no-rolling-s1-2c77865d1c is not"):
-        table_rows(TABLE, "default", 0.9, [1])
+    for safety, order in ((0.9, "stored"), (0.8, None), (0.8, "space")):
+        with pytest.raises(InputError, match="--reference-table: its seed-1 fill corn-no-rolling-s1-2c77865d1c is not"):
+            table_rows(TABLE, "default", safety, [1], body_order=order)
     with pytest.raises(InputError, match="no default fill of seed 4"):
-        table_rows(TABLE, "default", 0.8, [1, 4])
+        table_rows(TABLE, "default", 0.8, [1, 4], body_order="stored")

@@ -129,8 +129,9 @@ def check_config(cfg):
     v.number("run.snapshot_every_m", run["snapshot_every_m"], lo=run["sample_m"])
     v.number("run.pdr_step_m", run["pdr_step_m"], lo=run["sample_m"], hi=0.05)
     v.number("run.checkpoint_every_m", run["checkpoint_every_m"], lo=run["sample_m"])
-    v.choice("run.body_order", run.get("body_order", "stored"), BODY_ORDERS)  # absent: "stored", so the keys
-    # of the fills stored before it existed still name them (studies/batch.parameters_key)
+    if v.choice("run.body_order", run.get("body_order", "stored"), BODY_ORDERS) == "stored":
+        run.pop("body_order", None)  # "stored" is spelt by its absence: the fills stored before the option
+        # existed keep their keys (studies/batch.parameters_key)
     if mo.get("path_file"):
         motion.read_path(mo["path_file"])
     return cfg
