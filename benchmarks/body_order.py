@@ -32,7 +32,7 @@ def main():
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--preset", default="quick")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"), help="folder of the tables")
-    batch.add_options(ap)
+    batch.add_options(ap, body_order=False)
     args = ap.parse_args()
     jobs = [dict(preset=args.preset, seed=s, dt_safety=args.dt_safety, body_order=order)
             for order in BODY_ORDERS for s in args.seeds]

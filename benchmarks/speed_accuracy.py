@@ -45,7 +45,8 @@ def main():
     batch.add_options(ap)
     args = ap.parse_args()
     out = Path(args.out)
-    common = dict(material=args.material, distance_mm=args.distance, dt_safety=args.dt_safety)
+    common = dict(material=args.material, distance_mm=args.distance, dt_safety=args.dt_safety,
+                  body_order=args.body_order)
     jobs = {(v, s, "constant"): dict(preset=args.preset, seed=s, speed_mm_s=v, **common)
             for s in args.seeds for v in args.speeds}
     if args.step_preset:

@@ -37,7 +37,6 @@ import pandas as pd  # noqa: E402
 from postproc.stats import change_table  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import validate  # noqa: E402
-from yade_scripts.fill import BODY_ORDERS  # noqa: E402
 
 
 def table_rows(path, preset, safety, seeds, body_order=None):
@@ -76,7 +75,6 @@ def main():
     ap.add_argument("--reference", type=float, help="safety the changes are taken against (default: the smallest)")
     ap.add_argument("--reference-table", help="domain study table (CSV) whose fills of --preset stand for the "
                                               "--reference safety's, which are then not run")
-    ap.add_argument("--body-order", choices=BODY_ORDERS, help="of every fill (default: the preset's)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"), help="folder of the tables and chart")
     batch.add_options(ap, dt_safety=False)
     args = ap.parse_args()

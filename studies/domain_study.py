@@ -86,7 +86,7 @@ def read_table(option, table):
     return pd.read_csv(path), json.loads(path.with_suffix(".json").read_text())
 
 
-def stored_rows(table, presets, seeds, speed, dt_safety):
+def stored_rows(table, presets, seeds, speed, dt_safety, body_order):
     """Return {(preset, seed): row} of `presets` over `seeds` from a stored domain table (--default-from):
     the row whose fill (its run folder's name: material, seed and the key of the scene's parameters,
     studies/batch.run_name) is the one that preset would run now, under whatever name the table gave
@@ -96,7 +96,8 @@ def stored_rows(table, presets, seeds, speed, dt_safety):
         raise validate.InputError(f"--default-from: {table} ran at --speed {meta.get('speed_mm_s')} --dt-safety "
                                   f"{meta.get('dt_safety')}, not {speed} and {dt_safety}")
     by_run = {r["run"]: r for r in table_rows.to_dict("records")}
-    runs = {(p, s): batch.run_name(p, MATERIAL, s, speed_mm_s=speed, dt_safety=dt_safety) for p in presets for s in seeds}
+    runs = {(p, s): batch.run_name(p, MATERIAL, s, speed_mm_s=speed, dt_safety=dt_safety, body_order=body_order)
+            for p in presets for s in seeds}
     missing = [f"{p} seed {s}" for (p, s), run in runs.items() if run not in by_run]
     if missing:
         raise validate.InputError(f"--default-from: {table} has no row of the fill of {', '.join(missing)} "
@@ -185,10 +186,10 @@ def main(argv=None):
     small = {big: CUT[big] if args.paired else "default" for big in args.larger}
     presets = list(dict.fromkeys(small.values())) + args.larger
     cases = [(p, s) for p in reversed(presets) for s in args.seeds]
-    stored = stored_rows(args.default_from, set(small.values()), args.seeds, args.speed, args.dt_safety) \
-        if args.default_from else {}
+    stored = stored_rows(args.default_from, set(small.values()), args.seeds, args.speed, args.dt_safety,
+                         args.body_order) if args.default_from else {}
     folders = batch.store({(p, s): dict(preset=p, material=MATERIAL, seed=s, speed_mm_s=args.speed,
-                                        dt_safety=args.dt_safety)
+                                        dt_safety=args.dt_safety, body_order=args.body_order)
                            for p, s in cases if (p, s) not in stored}, runs)
     out.mkdir(parents=True, exist_ok=True)
     rows = [stored.get((p, s)) or row(p, folders[p, s]) for p, s in cases]
@@ -218,7 +219,8 @@ def main(argv=None):
                  ", outside it at 95 % confidence" if abs(change) - half >= CRITERION else
                  ", not resolved by these seeds"))
     records.write_json(out / "domain-size.json", dict(
-        window_mm=WINDOW_MM, seeds=args.seeds, speed_mm_s=args.speed, dt_safety=args.dt_safety, criterion=CRITERION,
+        window_mm=WINDOW_MM, seeds=args.seeds, speed_mm_s=args.speed, dt_safety=args.dt_safety, body_order=args.body_order,
+        criterion=CRITERION,
         paired=args.paired, disturbed_gap_nth_grain=DISTURBED_NTH,
         default_from=args.default_from and Path(args.default_from).name,
         mean_draft_N={p: float(draft[p].mean()) for p in presets},

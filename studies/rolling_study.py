@@ -68,7 +68,8 @@ def main():
     args = ap.parse_args()
     out, runs = Path(args.out), Path(args.runs)
     jobs = batch.store({(name, s): dict(preset=args.preset, material=MATERIALS[name], seed=s,
-                                             speed_mm_s=args.speed, dt_safety=args.dt_safety)
+                                             speed_mm_s=args.speed, dt_safety=args.dt_safety,
+                                             body_order=args.body_order)
                         for s in args.seeds for name in MATERIALS}, runs)
     out.mkdir(parents=True, exist_ok=True)
     first = [jobs[name, args.seeds[0]] for name in MATERIALS]

@@ -77,6 +77,27 @@ def test_fill_store_names_and_arguments_carry_the_time_step():
     assert "--dt-safety" not in batch.fill_args("default", seed=2)
 
 
+def test_body_order_stored_is_spelt_by_its_absence_so_older_fills_keep_their_keys():
+    """run.body_order: "stored" (the bed file's ids) leaves no trace in the parameters, so a fill
+    stored before the option existed is still the store's "stored" fill; "space" (the default
+    preset's) is another fill, fill.py is told it, and any other value is refused naming the field."""
+    import copy
+
+    from studies import batch
+    space = fill.load_config("default")
+    assert space["run"]["body_order"] == "space"
+    stored = fill.load_config("default", None, {"run": {"body_order": "stored"}})
+    assert "body_order" not in stored["run"]
+    before = copy.deepcopy(space)
+    del before["run"]["body_order"]  # the default's parameters before the twenty-fifth session
+    assert batch.parameters_key(stored) == batch.parameters_key(before) != batch.parameters_key(space)
+    assert batch.run_name("default", seed=2, body_order="space") == batch.run_name("default", seed=2)
+    args = batch.fill_args("default", seed=2, body_order="stored")
+    assert args[args.index("--body-order") + 1] == "stored"
+    with pytest.raises(fill.v.InputError, match="run.body_order: 'random' is not one of stored, space"):
+        fill.load_config("default", None, {"run": {"body_order": "random"}})
+
+
 def test_a_failing_fill_is_one_error_naming_its_log(tmp_path):
     """studies/batch.fill: a fill that exits non-zero (here refused input, before YADE starts) raises
     a RuntimeError that names the fill, its exit status and log and quotes the log's last line,
