@@ -2,6 +2,7 @@
 bed holds them ("stored") and renumbered in space ("space", scene.order_in_space), seed by seed.
 
   /usr/bin/python3 benchmarks/body_order.py --preset default --seeds 1 2 3 5 6 7 8 \
+      --reference-table studies/results/domain-size-1.7x0.469-large-7seeds.csv \
       --out benchmarks/results/body-order-1.7x0.469
 
 The two fills of a seed start from the same grains in the same state and obey the same
@@ -11,7 +12,9 @@ scatters: the paired change of the mean draft and of the fill (postproc.stats.ch
 the test, and its spread says how far round-off alone moves a fill. Fills run two at a time in
 the studies' fill store (studies/batch.py): a stored fill made earlier (a domain study's) is reused,
 so the drag wall times of the two orders need not come from one run (benchmarks/load.py measures
-the speed). Writes body_order-<preset>.csv and -summary.csv to --out.
+the speed). --reference-table takes the stored order's fills from a domain study table
+(studies/batch.table_fills: checked to be the fills the store would make) instead of running
+them again. Writes body_order-<preset>.csv and -summary.csv to --out.
 """
 import concurrent.futures as cf
 import sys
@@ -31,14 +34,19 @@ def main():
     ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--preset", default="quick")
+    ap.add_argument("--reference-table", help="domain study table (CSV) whose fills of --preset stand for the "
+                                              "stored order's, which are then not run")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"), help="folder of the tables")
     batch.add_options(ap, body_order=False)
     args = ap.parse_args()
+    known = [] if args.reference_table is None else \
+        [dict(body_order="stored", **r) for r in batch.table_fills(args.reference_table, args.preset, args.seeds,
+                                                                   args.dt_safety, "stored")]
     jobs = [dict(preset=args.preset, seed=s, dt_safety=args.dt_safety, body_order=order)
-            for order in BODY_ORDERS for s in args.seeds]
+            for order in BODY_ORDERS for s in args.seeds if not (known and order == "stored")]
     with cf.ThreadPoolExecutor(2) as pool:  # two fills at a time, each failing on its own
-        df = pd.DataFrame(pool.map(lambda job: dict(body_order=job["body_order"], **batch.result_row(job, args.runs)),
-                                   jobs))
+        df = pd.DataFrame(known + list(pool.map(lambda job: dict(body_order=job["body_order"],
+                                                                 **batch.result_row(job, args.runs)), jobs)))
     name = f"body_order-{args.preset}"
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -22,7 +22,6 @@ in it. --body-order runs every fill in that order (run.body_order; the domain ta
 twenty-fifth session hold "stored" fills). Writes time_step-<preset>[-<material>].csv, -summary.csv and .png to --out.
 """
 import concurrent.futures as cf
-import math
 import sys
 from pathlib import Path
 
@@ -37,33 +36,6 @@ import pandas as pd  # noqa: E402
 from postproc.stats import change_table  # noqa: E402
 from studies import batch  # noqa: E402
 from yade_scripts import validate  # noqa: E402
-
-
-def table_rows(path, preset, safety, seeds, body_order=None):
-    """Return batch.result_row's rows (with `safety`) of the fills of `preset` and `seeds` in a domain
-    study table (CSV), taken as the fills at `safety`: their mean draft over 600-800 mm and fill at
-    800 mm. Raises InputError unless each row's run is the fill the store would make of today's
-    preset at that safety and body order (default: the preset's), the same parameters key: scene,
-    material, speed, distance, time step and body order."""
-    path = Path(path)
-    if not path.is_file():
-        raise validate.InputError(f"--reference-table: {str(path)!r} is not a file")
-    t = pd.read_csv(path)
-    t = t[t.preset == preset]
-    missing = sorted(set(seeds) - set(t.seed))
-    if missing:
-        raise validate.InputError(f"--reference-table: no {preset} fill of seed {missing[0]} (it has seeds "
-                                  f"{', '.join(map(str, sorted(set(t.seed)))) or 'none'})")
-    t = t[t.seed.isin(seeds)]
-    for r in t.itertuples():
-        today = batch.run_name(preset, seed=int(r.seed), dt_safety=safety, body_order=body_order)
-        if r.run != today:
-            raise validate.InputError(f"--reference-table: its seed-{r.seed} fill {r.run} is not today's {preset} "
-                                      f"at safety {safety:g}" + (f", body order {body_order}" if body_order else "")
-                                      + f" ({today})")
-    return [dict(safety=safety, seed=int(r.seed), stable=True, dt_s=math.nan, drag_steps=math.nan,
-                 drag_wall_s=math.nan, draft_N=r.mean_draft_N_600_800, fill_mass_kg=r.fill_kg_800,
-                 window_mm="600-800", run=r.run, note=f"from {path.name}") for r in t.itertuples()]
 
 
 def main():
@@ -83,7 +55,8 @@ def main():
     if args.reference_table and args.material:
         raise validate.InputError("--material: a --reference-table holds the preset's own material's fills")
     known = [] if args.reference_table is None else \
-        table_rows(args.reference_table, args.preset, reference, args.seeds, args.body_order)
+        [dict(safety=reference, **r) for r in batch.table_fills(args.reference_table, args.preset, args.seeds,
+                                                                 reference, args.body_order)]
     jobs = [dict(preset=args.preset, material=args.material, seed=s, dt_safety=x, body_order=args.body_order)
             for x in args.safety for s in args.seeds if not (known and x == reference)]
     with cf.ThreadPoolExecutor(2) as pool:  # two fills at a time, each failing on its own

@@ -129,6 +129,38 @@ def result_row(job, runs=FILLS):
                 fill_mass_kg=meta["summary"]["fill_mass_kg"], window_mm=f"{lo:g}-{hi:g}", run=folder.name, note="")
 
 
+def table_fills(path, preset, seeds, dt_safety=None, body_order=None):
+    """Return result_row's rows of the fills of `preset` and `seeds` in a domain study table (CSV,
+    studies/domain_study.py): their mean draft over 600-800 mm and fill at 800 mm; no steps or wall
+    time. Raises InputError unless each row's run is the fill this store would make of today's
+    preset at that time-step safety and body order (default: the preset's): the same parameters
+    key, so the same scene, material, speed, distance, time step and body order."""
+    import math
+
+    import pandas as pd
+
+    from yade_scripts.validate import InputError
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"--reference-table: {str(path)!r} is not a file")
+    t = pd.read_csv(path)
+    t = t[t.preset == preset]
+    missing = sorted(set(seeds) - set(t.seed))
+    if missing:
+        raise InputError(f"--reference-table: no {preset} fill of seed {missing[0]} (it has seeds "
+                         f"{', '.join(map(str, sorted(set(t.seed)))) or 'none'})")
+    t = t[t.seed.isin(seeds)]
+    setting = ", ".join(x for x in (dt_safety and f"safety {dt_safety:g}", body_order and f"body order {body_order}") if x)
+    for r in t.itertuples():
+        today = run_name(preset, seed=int(r.seed), dt_safety=dt_safety, body_order=body_order)
+        if r.run != today:
+            raise InputError(f"--reference-table: its seed-{r.seed} fill {r.run} is not today's {preset}"
+                             + (f" at {setting}" if setting else "") + f" ({today})")
+    return [dict(seed=int(r.seed), stable=True, dt_s=math.nan, drag_steps=math.nan, drag_wall_s=math.nan,
+                 draft_N=r.mean_draft_N_600_800, fill_mass_kg=r.fill_kg_800, window_mm="600-800", run=r.run,
+                 note=f"from {path.name}") for r in t.itertuples()]
+
+
 def fills(jobs, workers=2):
     """Run {run folder: fill.py arguments} with `workers` concurrent processes; return the folders in order."""
     with cf.ThreadPoolExecutor(workers) as pool:

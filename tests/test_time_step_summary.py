@@ -44,12 +44,12 @@ TABLE = Path(__file__).resolve().parents[1] / "studies/results/domain-size-1.7x0
 def test_reference_table_gives_the_domain_studys_default_fills_and_refuses_another_setting():
     """The table's default fills are the default preset's at safety 0.8 in the bed's stored body
     order; the default itself now renumbers its grains in space, a fill the table does not hold."""
-    from benchmarks.time_step import table_rows
+    from studies.batch import table_fills
     from yade_scripts.validate import InputError
-    rows = table_rows(TABLE, "default", 0.8, [1, 3], body_order="stored")
+    rows = table_fills(TABLE, "default", [1, 3], 0.8, body_order="stored")
     assert [(r["seed"], r["draft_N"], r["fill_mass_kg"]) for r in rows] == [(1, 78.04, 3.501), (3, 74.51, 3.498)]
     for safety, order in ((0.9, "stored"), (0.8, None), (0.8, "space")):
         with pytest.raises(InputError, match="--reference-table: its seed-1 fill corn-no-rolling-s1-2c77865d1c is not"):
-            table_rows(TABLE, "default", safety, [1], body_order=order)
+            table_fills(TABLE, "default", [1], safety, body_order=order)
     with pytest.raises(InputError, match="no default fill of seed 4"):
-        table_rows(TABLE, "default", 0.8, [1, 4], body_order="stored")
+        table_fills(TABLE, "default", [1, 4], 0.8, body_order="stored")
