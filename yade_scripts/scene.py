@@ -1,4 +1,5 @@
-"""Loading a saved scene (a cached bed, a fill's checkpoint) into fresh memory.
+"""Loading a saved scene (a cached bed, a fill's checkpoint) into fresh memory, and renumbering a
+scene's grains in space.
 
 A scene as YADE's O.load leaves it runs slower than the same scene made anew: on the default
 bed, one thread, each case in a process of its own, alternated (benchmarks/load.py, twenty-first
@@ -11,7 +12,8 @@ rounds, twenty-second session). Where the loader puts the objects in memory is l
 inference. So `load` re-makes every body and contact after O.load,
 with the same ids, in the container's order and with their state, and the run continues to the
 last bit as from O.load alone (tests/test_bed.py, both contact laws; the benchmark's fills print
-the same draft).
+the same draft). `order_in_space` (twenty-fifth session) also puts neighbours next to
+each other in ids and memory: x 0.7-0.8 of the CPU time per step again (benchmarks/load.py).
 """
 
 UNSETTABLE = ("penetrationDepth", "shearInc", "twist", "bending", "initialOrientation1", "initialOrientation2", "twistCreep")
