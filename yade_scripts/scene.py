@@ -40,10 +40,11 @@ def order_in_space(O, cell_m):
     and the contacts in the order of their new ids; other bodies keep their ids. Return
     {old id: new id}.
 
-    Why: a rained bed's ids follow makeCloud's random order, so neighbours sit far apart in memory
-    and every contact's two bodies are two cache misses. The same bed in this order ran its
-    bare loop in x 0.71-0.77 the CPU time per step (README "Bodies in space order"). Same
-    positions, velocities and contact forces: only the order of floating-point sums changes."""
+    Why: a rained bed's ids follow makeCloud's random order, so a contact's two grains sit far apart
+    in memory (that the cache is what this costs is an inference: this machine's VM shows no cache
+    counters). The same bed in this order ran its bare loop in x 0.69-0.77 the CPU time per step
+    (README "Bodies in space order"). Same positions, velocities and contact forces: only the
+    order of floating-point sums changes (tests/test_bed.py)."""
     spheres = sorted((b for b in O.bodies if hasattr(b.shape, "radius")), key=lambda b: _z_order(b, cell_m))
     others = {b.id for b in O.bodies if not hasattr(b.shape, "radius")}
     free = (i for i in range(len(spheres) + len(others)) if i not in others)
@@ -55,7 +56,8 @@ def order_in_space(O, cell_m):
 
 
 def _z_order(b, cell_m):
-    """Return a sphere's sort key: its cell's Z-order (Morton) index, then x, then y."""
+    """Return a sphere's sort key: its cell's Z-order (Morton) index, then x, then y. Cells are
+    counted from x = y = -100 m, so that every index here is positive (beds are at most 20 m long)."""
     x, y = b.state.pos[0], b.state.pos[1]
     ix, iy, z = int((x + 100.0) / cell_m), int((y + 100.0) / cell_m), 0
     for bit in range(24):
