@@ -162,20 +162,25 @@ def test_domain_default_from_takes_stored_rows(tmp_path, monkeypatch):
     """studies/domain_study.py --default-from: the default bed's rows come from the stored table and
     only the larger bed's fills are run. A row is found by its fill's scene, not its preset label:
     in this table (made with the 0.375 m default) the fills labelled domain-deep are those of
-    today's 0.469 m default. A seed the table lacks, another speed, or a table without the
-    default's fills (one made before the default's depth changed) is refused first."""
+    today's 0.469 m default in the bed's stored body order (--body-order stored; the default renumbers
+    its grains in space since the twenty-fifth session). A seed the table lacks, another speed,
+    another body order, or a table without the default's fills (one made before the default's depth
+    changed) is refused first."""
     from studies import domain_study
     from yade_scripts.validate import InputError
     table = str(ROOT / "studies/results/domain-size-1.7x0.375-deep-only-8seeds.csv")
     former = str(ROOT / "studies/results/domain-size-1.7x0.375-bed-density-8seeds.csv")  # 1.7 x 0.375 and 2.125 x 0.469 m beds
+    stored = ["--body-order", "stored"]
     for extra, field in ((["--seeds", "1", "9"], "no row of the fill of default seed 9"), (["--speed", "50"], "--speed"),
-                         (["--default-from", former], "no row of the fill of default seed 1")):
+                         (["--default-from", former], "no row of the fill of default seed 1"),
+                         (["--body-order", "space"], "no row of the fill of default seed 1")):
         with pytest.raises(InputError, match=field):
-            domain_study.main(["--default-from", table, "--out", str(tmp_path / "out"), "--runs", str(tmp_path)] + extra)
+            domain_study.main(["--default-from", table, "--out", str(tmp_path / "out"), "--runs", str(tmp_path)]
+                              + stored + extra)
     assert not any(tmp_path.iterdir())
     asked = fake_domain_fills(monkeypatch, table, "domain-deep", 1.02)  # the larger bed draws 2 % more
     domain_study.main(["--default-from", table, "--larger", "domain-deep", "--seeds", "1", "2", "3",
-                       "--out", str(tmp_path / "out"), "--runs", str(tmp_path)])
+                       "--out", str(tmp_path / "out"), "--runs", str(tmp_path)] + stored)
     assert sorted(asked) == [("domain-deep", s) for s in (1, 2, 3)]
     summary = json.loads((tmp_path / "out/domain-size.json").read_text())
     assert summary["default_from"] == Path(table).name
