@@ -1,7 +1,7 @@
 """Benchmark (not a test): speed of the default fill against a bare YADE loop on the same bed.
 
 Prints particles, steps, wall time and particle-steps per second for
-  1. a bare loop: the settled default bed, no bucket, no Python between steps;
+  1. a bare loop: the settled default bed in the preset's body order, no bucket, no Python between steps;
   2. the fill: the default preset over --distance mm (records to a temporary folder).
 Run: /usr/bin/python3 benchmarks/fill_speed.py [--distance MM] [--preset NAME] [--material FILE]
 """
@@ -26,11 +26,13 @@ def main():
     ap.add_argument("--bare-steps", type=int, default=3000)
     args = ap.parse_args()
     from yade import O
-    from yade_scripts import fill, packing
+    from yade_scripts import fill, packing, scene
     cfg = fill.load_config(args.preset, args.material, {"run": {"distance_m": args.distance / 1e3}})
     bed = cfg["bed"]
     info = packing.make_bed(O, cfg["material"], bed["length_m"], bed["depth_m"], bed["overfill_m"], bed["seed"],
                             log=lambda *a: None)
+    if cfg["run"].get("body_order") == "space":  # in the order the fill will run it (README "Bodies in space order")
+        scene.order_in_space(O, cfg["material"]["particles"]["d_mean_m"])
     # the fill's own step: the collider's work per step grows with it
     O.dt = packing.stable_dt(cfg["material"], cfg["run"]["dt_safety"])
     O.run(100, True)
