@@ -26,13 +26,12 @@ def main():
     ap.add_argument("--bare-steps", type=int, default=3000)
     args = ap.parse_args()
     from yade import O
-    from yade_scripts import fill, packing, scene
+    from yade_scripts import fill, packing
     cfg = fill.load_config(args.preset, args.material, {"run": {"distance_m": args.distance / 1e3}})
     bed = cfg["bed"]
     info = packing.make_bed(O, cfg["material"], bed["length_m"], bed["depth_m"], bed["overfill_m"], bed["seed"],
                             log=lambda *a: None)
-    if cfg["run"].get("body_order") == "space":  # in the order the fill will run it (README "Bodies in space order")
-        scene.order_in_space(O, cfg["material"]["particles"]["d_mean_m"])
+    fill.order_bodies(O, cfg)  # in the order the fill will run it (README "Bodies in space order")
     # the fill's own step: the collider's work per step grows with it
     O.dt = packing.stable_dt(cfg["material"], cfg["run"]["dt_safety"])
     O.run(100, True)

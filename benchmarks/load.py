@@ -36,8 +36,7 @@ def child(case, bare_steps, distance):
     order = "space" if case == "space order" else "stored"
     cfg = fill.load_config("default", None, {"run": {"distance_m": distance / 1e3, "body_order": order}})
     packing.bed_of(O, cfg["material"], cfg["bed"], log=lambda *a: None)
-    if order == "space":
-        scene.order_in_space(O, cfg["material"]["particles"]["d_mean_m"])
+    fill.order_bodies(O, cfg)
     O.dt = packing.stable_dt(cfg["material"], cfg["run"]["dt_safety"])
     engines.advance(O, 100)
     t0 = time.process_time()

@@ -42,6 +42,12 @@ BODY_ORDERS = ("stored", "space")
 before the twenty-fifth session) or renumbered in space (scene.order_in_space), which runs faster."""
 
 
+def order_bodies(O, cfg):
+    """Renumber the scene's grains in space if the configuration's run.body_order says "space"."""
+    if cfg["run"].get("body_order") == "space":
+        scene.order_in_space(O, cfg["material"]["particles"]["d_mean_m"])
+
+
 def preset_names():
     """Return the names of the presets in studies/presets."""
     return sorted(p.stem for p in PRESETS.glob("*.toml"))
@@ -168,8 +174,7 @@ class FillRun:
         self.start = (x0, surf - mo["engage_m"])
         bk = bucket_mod.Bucket.build(O, self.cfg["bucket"], self.bed["steel_mat"], self.start, self.t)
         removed = self._clear_bucket(O, bk)
-        if self.cfg["run"].get("body_order") == "space":
-            scene.order_in_space(O, self.mat["particles"]["d_mean_m"])
+        order_bodies(O, self.cfg)
         self.log(f"bucket: tooth at x {x0 * 1e3:.0f} mm, {mo['engage_m'] * 1e3:.0f} mm below the surface "
                  f"({surf * 1e3:.1f} mm); {removed} overlapping grains removed")
         O.engines = engines.standard(self.mat, self.bed["grain_mat"], self.bed["steel_mat"])
