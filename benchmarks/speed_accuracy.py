@@ -13,7 +13,9 @@ fill not yet run is run, or only those of the --only settings, and one that fail
 and left out. Writes <out>/fills.csv from the records of every complete fill of every setting (the
 mean draft over 600-800 mm, the fill at 800 mm, the drag's wall time, which two fills side by side
 on this machine share), then points.csv and speed-accuracy.png from it (postproc/speed_accuracy.py,
-which rebuilds them alone).
+which rebuilds them alone), and the drag-speed sweep of the settings that change the reference's
+drag speed only: <stability>/drag-speed-<material>.csv, which postproc/stability.py charts and
+reads for the speed past which the draft is no longer within 5 % of the rig's (its limits.csv).
 """
 import sys
 import tomllib
@@ -23,7 +25,7 @@ ROOT = Path(__file__ if __file__.endswith(".py") else sys.argv[0]).resolve().par
 sys.path.insert(0, str(ROOT))
 import pandas as pd  # noqa: E402
 
-from postproc import speed_accuracy  # noqa: E402
+from postproc import speed_accuracy, stability  # noqa: E402
 from postproc.records import load_fill, row_at, windowed_mean  # noqa: E402
 from studies import batch, engine, variants  # noqa: E402
 from yade_scripts import materials, records, validate  # noqa: E402
@@ -71,12 +73,15 @@ def job(setting, name, base, seed, out):
 
 def fill_row(folder):
     """Return what the chart reads of a complete fill's records: draft_N (mean over 600-800 mm),
-    fill_mass_kg (at 800 mm) and wall_s, the drag's wall time (from its first sample to its last,
-    as batch.result_row takes it: a bed built or loaded before the drag is not the setting's cost)."""
+    fill_mass_kg (at 800 mm), wall_s and steps, the drag's wall time and steps (from its first
+    sample to its last, as batch.result_row takes them: a bed built or loaded before the drag is not
+    the setting's cost), and drag_speed_mm_s, the speed it started at (its meta.json's motion)."""
     meta, force = load_fill(folder)
+    first, last = force.iloc[0], force.iloc[-1]
     return dict(draft_N=windowed_mean(force, "draft_N", *WINDOW_MM),
                 fill_mass_kg=float(row_at(force, FILL_AT_MM).fill_mass_kg),
-                wall_s=float(force.wall_s.iloc[-1] - force.wall_s.iloc[0]), run=Path(folder).name)
+                wall_s=float(last.wall_s - first.wall_s), steps=int(last.steps - first.steps),
+                drag_speed_mm_s=1e3 * meta["parameters"]["motion"]["speed_m_s"], run=Path(folder).name)
 
 
 def main():
@@ -88,6 +93,8 @@ def main():
     ap.add_argument("--reference-runs", default=str(REFERENCE_RUNS),
                     help="fill store of the reference setting (default: the rig-speed reference's)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "speed-accuracy"))
+    ap.add_argument("--stability", default=str(ROOT / "benchmarks" / "results" / "stability"),
+                    help="where the drag-speed sweep's tables, charts and limits go (postproc/stability.py)")
     batch.add_options(ap, dt_safety=False, body_order=False)
     args = ap.parse_args()
     cfg = load_settings(args.settings)
@@ -118,6 +125,8 @@ def main():
     out.mkdir(parents=True, exist_ok=True)
     records.atomic_write_text(out / "fills.csv", pd.DataFrame(rows).to_csv(index=False))
     print(speed_accuracy.rebuild(out).round(2).to_string(index=False))
+    for path in speed_accuracy.write_speed_sweeps(out, args.stability):
+        print(path.name, stability.rebuild_sweep(path)[1].to_string(index=False), sep="\n")
     return 0
 
 

@@ -5,8 +5,8 @@ reference, the Pareto front, and the chart.
   /usr/bin/python3 postproc/speed_accuracy.py DIR     (DIR/fills.csv -> DIR/points.csv, DIR/speed-accuracy.png)
 
 fills.csv holds one row per fill: material, name (the setting), seed, draft_N (mean over
-600-800 mm), fill_mass_kg (at 800 mm), wall_s (the fill's drag and bed set-up, from its meta.json),
-is_reference, is_default, and the setting's columns. A setting's error is the paired ratio over the
+600-800 mm), fill_mass_kg (at 800 mm), wall_s and steps (the drag's), drag_speed_mm_s, is_reference,
+is_default, and the setting's columns. A setting's error is the paired ratio over the
 seeds it shares with the reference, minus one (postproc.stats.paired_ratio_interval: its 95 % half
 width needs two seeds).
 """
@@ -89,6 +89,39 @@ def chart(pts, path):
     ax.legend(fontsize=7)
     fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
+
+
+def speed_sweeps(fills):
+    """Return {material: the drag-speed sweep's table}, in postproc/stability.py's form (sweep,
+    material, reference, value, seed, failure, draft_N, fill_mass_kg, drag_steps, drag_wall_s):
+    the complete fills of the settings that differ from the reference only in their drag speed
+    (the reference's preset, no dt_safety or kn_factor; value = drag_speed_mm_s), so that the
+    stability post-processing reads the speed past which the draft leaves 5 % of the rig's."""
+    out = {}
+    for material, g in fills.groupby("material", sort=False):
+        ref = g[g.is_reference]
+        if ref.dt_safety.notna().any() or ref.kn_factor.notna().any():
+            continue  # the reference is not its preset's own scene: no sweep of the speed alone
+        s = g[(g.preset == ref.preset.iloc[0]) & g.dt_safety.isna() & g.kn_factor.isna()]
+        out[material] = pd.DataFrame(dict(
+            sweep="drag-speed", material=material, reference=ref.drag_speed_mm_s.iloc[0], value=s.drag_speed_mm_s,
+            seed=s.seed, failure="", draft_N=s.draft_N, fill_mass_kg=s.fill_mass_kg, drag_steps=s.steps,
+            drag_wall_s=s.wall_s, run=s.run))
+    return out
+
+
+def write_speed_sweeps(folder, stability_dir):
+    """Write drag-speed-<material>.csv in `stability_dir` from `folder`/fills.csv (speed_sweeps) for
+    each material with a speed besides the reference's; return their paths."""
+    fills, paths = pd.read_csv(Path(folder) / "fills.csv"), []
+    for material, table in speed_sweeps(fills).items():
+        if table.value.nunique() < 2:
+            continue
+        path = Path(stability_dir) / f"drag-speed-{material}.csv"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        records.atomic_write_text(path, table.sort_values(["value", "seed"]).to_csv(index=False))
+        paths.append(path)
+    return paths
 
 
 def rebuild(folder):

@@ -6,8 +6,9 @@ import pandas as pd
 import pytest
 
 from benchmarks import speed_accuracy as bench
-from postproc import speed_accuracy
+from postproc import speed_accuracy, stability
 from scipy import stats
+from studies import batch
 from tests.conftest import ROOT, run_script
 from yade_scripts.validate import InputError
 
@@ -75,3 +76,57 @@ def test_the_settings_file_is_checked(tmp_path):
         (tmp_path / "s.toml").write_text(text)
         with pytest.raises(InputError, match=field.replace(".", r"\.")):
             bench.load_settings(tmp_path / "s.toml")
+
+
+def speed_fills():
+    """Fills of one material at 10 (the reference), 20, 50, 100 and 200 mm/s (the default, its
+    preset's speed) and one kn setting at 200 mm/s, whose draft rises by the known gains with the
+    speed, scattered by +-0.5 % between seeds."""
+    gains = {10.0: 1.0, 20.0: 1.01, 50.0: 1.02, 100.0: 1.10, 200.0: 1.25}
+    rows = []
+    for speed, gain in gains.items():
+        for seed in (1, 2, 3):
+            noise = 0.005 * (seed - 2) if speed != 10.0 else 0.0
+            rows.append(dict(material="corn-no-rolling", name=f"v{speed:g}", seed=seed, preset="default",
+                             speed_mm_s=None if speed == 200.0 else speed, dt_safety=None, kn_factor=None,
+                             draft_N=(20 + seed) * (gain + noise), fill_mass_kg=2.0, wall_s=2000.0 / speed,
+                             steps=int(1e6 / speed), drag_speed_mm_s=speed, is_reference=speed == 10.0,
+                             is_default=speed == 200.0, run=f"run-{speed:g}-{seed}"))
+    kn = dict(rows[-1], name="kn4", kn_factor=0.25, draft_N=50.0, is_default=False)
+    return pd.DataFrame([*rows, kn])
+
+
+def test_the_drag_speed_sweep_gives_the_quasi_static_limit(tmp_path):
+    fills = speed_fills()
+    sweep = speed_accuracy.speed_sweeps(fills)["corn-no-rolling"]
+    assert sorted(sweep.value.unique()) == [10.0, 20.0, 50.0, 100.0, 200.0]  # the kn setting is not a speed
+    assert (sweep.reference == 10.0).all() and len(sweep) == 15
+    fills.to_csv(tmp_path / "fills.csv", index=False)
+    [path] = speed_accuracy.write_speed_sweeps(tmp_path, tmp_path / "stability")
+    assert path.name == "drag-speed-corn-no-rolling.csv"
+    summary, lim = stability.rebuild_sweep(path)
+    row = lim.iloc[0]
+    assert row.side == "above" and row.last_within_5pct == 50.0 and row.first_not_within == 100.0
+    assert row.first_over_5pct == 100.0 and row.draft_change_pct == pytest.approx(10.0, abs=0.5)
+    assert (tmp_path / "stability" / "limits.csv").exists() and path.with_suffix(".png").stat().st_size > 10_000
+
+
+def test_a_fill_row_reads_the_committed_default_fill():
+    """The stored seed-1 default fill (studies/results/rolling-vs-no-rolling-model-seed1): the
+    table.csv beside it, written by another path (studies/rolling_study.py), gives the same draft
+    and fill."""
+    folder = ROOT / "studies/results/rolling-vs-no-rolling-model-seed1/no-rolling"
+    table = pd.read_csv(folder.parent / "table.csv").set_index("family").loc["no-rolling"]
+    row = bench.fill_row(folder)
+    assert row["draft_N"] == pytest.approx(table.draft_N_600_800mm, rel=1e-12)
+    assert row["fill_mass_kg"] == pytest.approx(table.fill_mass_kg_800mm, rel=1e-12)
+    assert row["drag_speed_mm_s"] == 200.0 and 0 < row["steps"] < table.steps and row["wall_s"] > 0
+
+
+def test_every_setting_makes_a_valid_fill(tmp_path):
+    """Each setting of the shipped settings file gives, for both materials, a fill the checks accept
+    (the preset, its overrides and the material variant), and no two settings the same fill."""
+    cfg = bench.load_settings(ROOT / "benchmarks/speed_accuracy.toml")
+    for base in bench.MATERIALS:
+        names = {n: batch.run_name(**bench.job(s, n, base, 1, tmp_path)) for n, s in cfg["setting"].items()}
+        assert len(set(names.values())) == len(names), names
