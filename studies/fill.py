@@ -32,6 +32,8 @@ def parse(argv):
     ap.add_argument("--out", help="output folder (default runs/fill-<preset>)")
     ap.add_argument("--force", action="store_true", help="overwrite an existing output folder")
     ap.add_argument("--resume", action="store_true", help="continue from the last checkpoint in --out")
+    ap.add_argument("--start-from", metavar="RUN_DIR", help="start from the last checkpoint of the fill in RUN_DIR, "
+                                                            "the same fill up to there but for a later speed step")
     ap.add_argument("--no-figures", action="store_true", help="skip the PNGs")
     ap.add_argument("--frames", type=float, metavar="MM", help="write frame_<d>mm.csv (the grains, as a snapshot) "
                                                                "every MM mm for an animation: run.frame_every_m "
@@ -53,7 +55,12 @@ def main(argv=None):
     if args.frames is not None:
         over["run"]["frame_every_m"] = args.frames / 1e3  # range checked in fill.check_config
     cfg = fill.load_config(args.preset, args.material, over)
+    if args.start_from and args.resume:
+        raise InputError("--start-from: give it or --resume, not both")
     out = records.prepare_out_dir(args.out or os.path.join("runs", f"fill-{args.preset}"), args.force, args.resume)
+    if args.start_from:
+        fill.start_from(args.start_from, out, cfg)
+        args.resume = True
     if args.resume:
         saved = json.loads((out / "meta.json").read_text())["parameters"]
         if saved != json.loads(json.dumps(cfg, default=str)):

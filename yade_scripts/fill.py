@@ -161,6 +161,51 @@ def speed_at(motion_cfg, d):
     return motion_cfg["speed_m_s"]
 
 
+SPEED_STEP_KEYS = ("slow_from_m", "slow_speed_m_s")
+
+
+def start_from(src, out, cfg):
+    """Make `out` a fill of `cfg` that resumes from the last checkpoint of the fill in `src`; return out.
+
+    Allowed when the two fills are the same up to that checkpoint: the same configuration but for
+    the preset's name and the speed step, and the same drag speed over every sample before it (so
+    a speed step at or after the checkpoint). Then resuming `out` gives, bitwise, the fill that
+    `cfg` would run from its start, without paying again for the drag both share. Copies the
+    records so far and the checkpoint; meta.json holds cfg and `started_from` (src's name, the
+    checkpoint's displacement in mm, src's git revision)."""
+    src, out = Path(src), Path(out)
+    if not (src / "checkpoint.json").is_file():
+        raise v.InputError(f"--start-from: {str(src)!r} holds no checkpoint (a complete fill keeps none)")
+    st = json.loads((src / "checkpoint.json").read_text())
+    meta = json.loads((src / "meta.json").read_text())
+    mine = json.loads(json.dumps(cfg, default=str))
+
+    def shared(c):
+        c = copy.deepcopy(c)
+        c.pop("preset", None)
+        for key in SPEED_STEP_KEYS:
+            c["motion"].pop(key, None)
+        return c
+    ds = cfg["run"]["sample_m"]
+    at_mm = st["k"] * ds * 1e3
+    if shared(meta["parameters"]) != shared(mine):
+        raise v.InputError(f"--start-from: {str(src)!r} is another scene or setting (only the preset's name and "
+                           f"the speed step may differ)")
+    if any(speed_at(meta["parameters"]["motion"], k * ds) != speed_at(mine["motion"], k * ds) for k in range(st["k"])):
+        raise v.InputError(f"--start-from: the drag speeds differ before {str(src)!r}'s checkpoint at {at_mm:.0f} mm "
+                           f"(motion.slow_from_m must be at or after it)")
+    out.mkdir(parents=True, exist_ok=True)
+    for f in [*src.glob("*.csv"), src / st["state"]]:
+        tmp = out / (".tmp-" + f.name)
+        tmp.write_bytes(f.read_bytes())
+        os.replace(tmp, out / f.name)
+    meta.update(parameters=mine, complete=False,
+                started_from=dict(run=src.name, at_mm=at_mm, git_revision=meta.get("git_revision")))
+    records.write_json(out / "meta.json", meta)
+    records.write_json(out / "checkpoint.json", st)  # last: it makes out resumable
+    return out
+
+
 class FillRun:
     """One fill: build or resume the scene, drag the bucket, write records to `out`."""
 
