@@ -86,11 +86,13 @@ def where(args):
     return engine.where(args)
 
 
-def store(jobs, runs=FILLS, where=engine.Where()):
+def store(jobs, runs=FILLS, where=engine.Where(), keep_at_mm=()):
     """Run the fills of {label: dict(preset, material, seed, distance_mm, speed_mm_s, dt_safety, body_order)} in the
-    store `runs`, where `where` says (engine.where of the study's options); return {label: run folder}."""
+    store `runs`, where `where` says (engine.where of the study's options), each keeping its checkpoints
+    at `keep_at_mm` (studies/fill.py --keep-at; not part of the fill's key); return {label: run folder}."""
     folders = {k: Path(runs) / run_name(**job) for k, job in jobs.items()}
-    fills({folders[k]: fill_args(**job) for k, job in jobs.items()}, where)
+    keep = ["--keep-at", *keep_at_mm] if keep_at_mm else []
+    fills({folders[k]: fill_args(**job) + keep for k, job in jobs.items()}, where)
     return folders
 
 

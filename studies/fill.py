@@ -32,6 +32,9 @@ def parse(argv):
     ap.add_argument("--out", help="output folder (default runs/fill-<preset>)")
     ap.add_argument("--force", action="store_true", help="overwrite an existing output folder")
     ap.add_argument("--resume", action="store_true", help="continue from the last checkpoint in --out")
+    ap.add_argument("--keep-at", type=float, nargs="+", metavar="MM", default=[],
+                    help="also keep the checkpoints at these displacements, in <out>/kept-<MM>mm/, after the fill "
+                         "ends (a --start-from for another fill)")
     ap.add_argument("--start-from", metavar="RUN_DIR", help="start from the last checkpoint of the fill in RUN_DIR, "
                                                             "the same fill up to there but for a later speed step")
     ap.add_argument("--no-figures", action="store_true", help="skip the PNGs")
@@ -55,6 +58,7 @@ def main(argv=None):
     if args.frames is not None:
         over["run"]["frame_every_m"] = args.frames / 1e3  # range checked in fill.check_config
     cfg = fill.load_config(args.preset, args.material, over)
+    keep_at = fill.check_keep_at(cfg, args.keep_at)
     if args.start_from and args.resume:
         raise InputError("--start-from: give it or --resume, not both")
     out = records.prepare_out_dir(args.out or os.path.join("runs", f"fill-{args.preset}"), args.force, args.resume)
@@ -65,7 +69,7 @@ def main(argv=None):
         saved = json.loads((out / "meta.json").read_text())["parameters"]
         if saved != json.loads(json.dumps(cfg, default=str)):
             raise InputError(f"--resume: options differ from the run in {str(out)!r}")
-    meta = fill.FillRun(cfg, out).run(resume=args.resume)
+    meta = fill.FillRun(cfg, out, keep_at_mm=keep_at).run(resume=args.resume)
     if not args.no_figures:
         from postproc.fill_plots import write_figures
         write_figures(out)

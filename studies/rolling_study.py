@@ -2,7 +2,8 @@
 records in the study's folder, the scatter over seeds and the report (postproc/report.py).
 
   /usr/bin/python3 studies/rolling_study.py [--preset default] [--out runs/rolling-study] [--seeds 1 2 3]
-                                            [--speed MM_S] [--in-bed CSV] [--speed-accuracy PNG] [--runs runs/fills]
+                                            [--speed MM_S] [--in-bed CSV] [--speed-accuracy PNG] [--keep-at MM]
+                                            [--runs runs/fills]
 
 Each seed makes its own bed for each material. The fills run as concurrent single-thread
 processes; a fill whose record is complete is reused and an interrupted one is resumed from its
@@ -173,6 +174,8 @@ def main():
     ap.add_argument("--out", default=str(ROOT / "runs" / "rolling-study"), help="the study's folder")
     ap.add_argument("--in-bed", metavar="CSV", help="an in-bed angle table (postproc/in_bed.py --csv) for the report")
     ap.add_argument("--speed-accuracy", metavar="PNG", help="the speed-accuracy chart for the report")
+    ap.add_argument("--keep-at", type=float, nargs="+", metavar="MM", default=[],
+                    help="keep each fill's checkpoints at these displacements (studies/fill.py --keep-at)")
     batch.add_options(ap)
     args = ap.parse_args()
     if len(set(args.seeds)) < len(args.seeds):
@@ -182,7 +185,7 @@ def main():
     jobs = batch.store({(name, s): dict(preset=args.preset, material=MATERIALS[name], seed=s,
                                              speed_mm_s=args.speed, dt_safety=args.dt_safety,
                                              body_order=args.body_order)
-                        for s in args.seeds for name in MATERIALS}, runs, batch.where(args))
+                        for s in args.seeds for name in MATERIALS}, runs, batch.where(args), args.keep_at)
     write_study(out, jobs, args.seeds, command_line(args), extras)
     seed_table({k: out / "fills" / f"{k[0]}-s{k[1]}" for k in jobs}, args.seeds, out)
     print(f"wrote {report.write_report(out)}")

@@ -46,40 +46,28 @@ def test_kill_and_resume_gives_the_same_force_record(tmp_path, mode):
                                   pd.read_csv(tmp_path / "cut" / "overlap.csv"), check_exact=True)
 
 
-class Killed(Exception):
-    """Stands for a SIGKILL right after a checkpoint."""
-
 
 STEP = {"motion": {"slow_from_m": 0.1, "slow_speed_m_s": 0.1}}  # quick: 200 mm/s, then 100 mm/s from 100 mm
 
 
 def test_a_speed_step_started_from_another_fills_checkpoint_is_the_fill_run_from_its_start(tmp_path, monkeypatch,
                                                                                            yade_O):
-    """The quick fill at constant speed, killed after its 100 mm checkpoint, is the source; the fill
+    """The quick fill at constant speed keeps its 100 mm checkpoint (--keep-at) past its end; the fill
     that slows at 100 mm, started from that checkpoint (fill.start_from) and resumed, must equal to
     the last bit the same stepped fill run from its start, and its meta.json says where it started."""
     from yade_scripts import fill, packing
     monkeypatch.setattr(packing, "CACHE_DIR", tmp_path / "cache")
     quiet = dict(log=lambda *a: None)
     stepped = fill.load_config("quick", None, STEP)
-    (tmp_path / "whole").mkdir()
-    fill.FillRun(stepped, tmp_path / "whole", **quiet).run()
-    yade_O.reset()
-    checkpoint = fill.FillRun.checkpoint
-
-    def checkpoint_then_die(self, O, wall):
-        checkpoint(self, O, wall)
-        if self.k * self.cfg["run"]["sample_m"] >= 0.1 - 1e-9:
-            raise Killed
-    monkeypatch.setattr(fill.FillRun, "checkpoint", checkpoint_then_die)
-    (tmp_path / "constant").mkdir()
-    with pytest.raises(Killed):
-        fill.FillRun(fill.load_config("quick"), tmp_path / "constant", **quiet).run()
-    monkeypatch.setattr(fill.FillRun, "checkpoint", checkpoint)
-    yade_O.reset()
-    fill.start_from(tmp_path / "constant", tmp_path / "forked", stepped)
+    for name, cfg, keep in (("whole", stepped, ()), ("constant", fill.load_config("quick"), (100,))):
+        (tmp_path / name).mkdir()
+        fill.FillRun(cfg, tmp_path / name, keep_at_mm=fill.check_keep_at(cfg, keep), **quiet).run()
+        yade_O.reset()
+    kept = tmp_path / "constant" / "kept-100mm"
+    assert not list((tmp_path / "constant").glob("checkpoint*")) and (kept / "checkpoint.json").exists()
+    fill.start_from(kept, tmp_path / "forked", stepped)
     meta = fill.FillRun(stepped, tmp_path / "forked", **quiet).run(resume=True)
-    assert meta["started_from"]["run"] == "constant" and meta["started_from"]["at_mm"] == pytest.approx(100.0)
+    assert meta["started_from"]["run"] == "kept-100mm" and meta["started_from"]["at_mm"] == pytest.approx(100.0)
     a, b = (pd.read_csv(tmp_path / n / "force.csv").drop(columns="wall_s") for n in ("whole", "forked"))
     pd.testing.assert_frame_equal(a, b, check_exact=True)
     for name in ("overlap.csv", "snap_100mm.csv", "pdr_100mm.csv"):
@@ -89,7 +77,10 @@ def test_a_speed_step_started_from_another_fills_checkpoint_is_the_fill_run_from
     for over, field in (({"motion": {"slow_from_m": 0.05, "slow_speed_m_s": 0.1}}, "drag speeds differ before"),
                         ({"run": {"dt_safety": 0.5}}, "another scene or setting")):
         with pytest.raises(fill.v.InputError, match=field):
-            fill.start_from(tmp_path / "constant", tmp_path / "refused", fill.load_config("quick", None, over))
+            fill.start_from(kept, tmp_path / "refused", fill.load_config("quick", None, over))
         assert not (tmp_path / "refused").exists()
     with pytest.raises(fill.v.InputError, match="holds no checkpoint"):
         fill.start_from(tmp_path / "whole", tmp_path / "refused", stepped)
+    for keep in ((75,), (150,), (0,)):  # not a checkpoint of the quick fill (every 50 mm, 150 mm of drag)
+        with pytest.raises(fill.v.InputError, match="--keep-at"):
+            fill.check_keep_at(stepped, keep)

@@ -15,6 +15,7 @@ import copy
 import json
 import math
 import os
+import shutil
 import time
 import tomllib
 from pathlib import Path
@@ -194,23 +195,43 @@ def start_from(src, out, cfg):
     if any(speed_at(meta["parameters"]["motion"], k * ds) != speed_at(mine["motion"], k * ds) for k in range(st["k"])):
         raise v.InputError(f"--start-from: the drag speeds differ before {str(src)!r}'s checkpoint at {at_mm:.0f} mm "
                            f"(motion.slow_from_m must be at or after it)")
-    out.mkdir(parents=True, exist_ok=True)
-    for f in [*src.glob("*.csv"), src / st["state"]]:
-        tmp = out / (".tmp-" + f.name)
-        tmp.write_bytes(f.read_bytes())
-        os.replace(tmp, out / f.name)
     meta.update(parameters=mine, complete=False,
                 started_from=dict(run=src.name, at_mm=at_mm, git_revision=meta.get("git_revision")))
-    records.write_json(out / "meta.json", meta)
-    records.write_json(out / "checkpoint.json", st)  # last: it makes out resumable
+    copy_state(src, out, st, meta)
     return out
+
+
+def check_keep_at(cfg, keep_at_mm):
+    """Return the displacements (mm) whose checkpoints a fill of cfg is to keep (--keep-at), each a
+    checkpoint's: a multiple of run.checkpoint_every_m within the drag."""
+    run = cfg["run"]
+    every, end = round(run["checkpoint_every_m"] * 1e3, 6), run["distance_m"] * 1e3
+    for mm in keep_at_mm:
+        if not (0 < mm < end and abs(mm / every - round(mm / every)) < 1e-9):
+            raise v.InputError(f"--keep-at: {mm:g} mm is not a checkpoint of this fill (a multiple of "
+                               f"{every:g} mm below {end:g} mm)")
+    return tuple(round(mm) for mm in keep_at_mm)
+
+
+def copy_state(src, dst, checkpoint, meta):
+    """Copy a fill's state at `checkpoint` (its checkpoint.json, as a dict) from folder `src` to
+    `dst`: the records (*.csv), the checkpoint's scene, `meta` as meta.json and, last, so that dst
+    is resumable only when whole, checkpoint.json."""
+    dst.mkdir(parents=True, exist_ok=True)
+    for f in [*src.glob("*.csv"), src / checkpoint["state"]]:
+        tmp = dst / (".tmp-" + f.name)
+        tmp.write_bytes(f.read_bytes())
+        os.replace(tmp, dst / f.name)
+    records.write_json(dst / "meta.json", meta)
+    records.write_json(dst / "checkpoint.json", checkpoint)
 
 
 class FillRun:
     """One fill: build or resume the scene, drag the bucket, write records to `out`."""
 
-    def __init__(self, cfg, out, log=print):
+    def __init__(self, cfg, out, log=print, keep_at_mm=()):
         self.cfg, self.out, self.log = cfg, Path(out), log
+        self.keep_at_mm = set(keep_at_mm)  # checkpoints also kept in kept-<D>mm/, a start for another fill
         self.mat = cfg["material"]
         self.t = materials.thickness(self.mat)
         self.rows, self.marks, self.pdr_start, self.overlap_rows = [], [], {}, []
@@ -270,6 +291,9 @@ class FillRun:
                      pdr_start=self.pdr_start, start=list(self.start),
                      facets=self.facets, grain_ids=self.grain_ids, bed=self.bed, dt=O.dt)
         records.write_json(self.out / "checkpoint.json", state)
+        at_mm = round(self.k * self.cfg["run"]["sample_m"] * 1e3)
+        if at_mm in self.keep_at_mm:
+            copy_state(self.out, self.out / f"kept-{at_mm}mm", state, json.loads((self.out / "meta.json").read_text()))
         for p in self.out.glob("checkpoint-*.yade.gz"):
             if p.name != name:
                 p.unlink()
@@ -297,6 +321,8 @@ class FillRun:
         if resume:
             self.resume()
         else:
+            for old in self.out.glob("kept-*mm"):  # a former run's, in a folder run again with --force
+                shutil.rmtree(old)
             self.build()
             self.pose = (self.start[0], self.start[1], 0.0)
             self.meta = self._meta(complete=False)
