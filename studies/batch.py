@@ -31,10 +31,7 @@ def parameters_key(parameters):
     """Return the 10-hex-digit key of a fill's parameters (as saved in its meta.json): the scene
     and the material's physics, not the preset's name, the material file's place or its
     [calibration] provenance."""
-    p = json.loads(json.dumps(parameters, default=str))
-    p.pop("preset", None)
-    for k in ("source_file", "calibration", "description"):
-        p["material"].pop(k, None)
+    p = records.fill_physics(parameters)
     return hashlib.sha256(json.dumps(p, sort_keys=True).encode()).hexdigest()[:10]
 
 

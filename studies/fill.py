@@ -59,16 +59,20 @@ def main(argv=None):
         over["run"]["frame_every_m"] = args.frames / 1e3  # range checked in fill.check_config
     cfg = fill.load_config(args.preset, args.material, over)
     keep_at = fill.check_keep_at(cfg, args.keep_at)
+    out = args.out or os.path.join("runs", f"fill-{args.preset}")
     if args.start_from and args.resume:
         raise InputError("--start-from: give it or --resume, not both")
-    out = records.prepare_out_dir(args.out or os.path.join("runs", f"fill-{args.preset}"), args.force, args.resume)
+    if args.start_from:
+        fill.check_start_from(args.start_from, out, cfg)  # before prepare_out_dir may empty --out
+    out = records.prepare_out_dir(out, args.force, args.resume)
     if args.start_from:
         fill.start_from(args.start_from, out, cfg)
         args.resume = True
     if args.resume:
         saved = json.loads((out / "meta.json").read_text())["parameters"]
-        if saved != json.loads(json.dumps(cfg, default=str)):
-            raise InputError(f"--resume: options differ from the run in {str(out)!r}")
+        differs = records.first_difference(records.fill_physics(saved), records.fill_physics(cfg))
+        if differs:
+            raise InputError(f"--resume: the run in {str(out)!r} has another {differs}")
     meta = fill.FillRun(cfg, out, keep_at_mm=keep_at).run(resume=args.resume)
     if not args.no_figures:
         from postproc.fill_plots import write_figures

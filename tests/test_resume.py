@@ -65,9 +65,12 @@ def test_a_speed_step_started_from_another_fills_checkpoint_is_the_fill_run_from
         yade_O.reset()
     kept = tmp_path / "constant" / "kept-100mm"
     assert not list((tmp_path / "constant").glob("checkpoint*")) and (kept / "checkpoint.json").exists()
-    fill.start_from(kept, tmp_path / "forked", stepped)
+    assert len(pd.read_csv(kept / "force.csv")) == 50 and not (kept / "pdr_100mm.csv").exists()
+    (kept / "snap_150mm.csv").write_text("as a source still running past its checkpoint would hold\n")
+    fill.start_from(kept, tmp_path / "forked", fill.load_config("quick", str(ROOT / "tests/reference/quick-material.toml"), STEP))
+    assert not (tmp_path / "forked" / "snap_150mm.csv").exists()  # only what was written by the checkpoint
     meta = fill.FillRun(stepped, tmp_path / "forked", **quiet).run(resume=True)
-    assert meta["started_from"]["run"] == "kept-100mm" and meta["started_from"]["at_mm"] == pytest.approx(100.0)
+    assert meta["started_from"]["run"] == "../constant/kept-100mm" and meta["started_from"]["at_mm"] == pytest.approx(100.0)
     a, b = (pd.read_csv(tmp_path / n / "force.csv").drop(columns="wall_s") for n in ("whole", "forked"))
     pd.testing.assert_frame_equal(a, b, check_exact=True)
     for name in ("overlap.csv", "snap_100mm.csv", "pdr_100mm.csv"):
@@ -75,12 +78,15 @@ def test_a_speed_step_started_from_another_fills_checkpoint_is_the_fill_run_from
                                       check_exact=True, obj=name)
     # what may not start from that checkpoint: a step before it, another setting; nothing is written
     for over, field in (({"motion": {"slow_from_m": 0.05, "slow_speed_m_s": 0.1}}, "drag speeds differ before"),
-                        ({"run": {"dt_safety": 0.5}}, "another scene or setting")):
+                        ({"run": {"dt_safety": 0.5}}, "its run.dt_safety differs")):
         with pytest.raises(fill.v.InputError, match=field):
             fill.start_from(kept, tmp_path / "refused", fill.load_config("quick", None, over))
         assert not (tmp_path / "refused").exists()
     with pytest.raises(fill.v.InputError, match="holds no checkpoint"):
         fill.start_from(tmp_path / "whole", tmp_path / "refused", stepped)
+    for out in (kept, kept / "inside"):
+        with pytest.raises(fill.v.InputError, match="--out"):
+            fill.start_from(kept, out, stepped)
     for keep in ((75,), (150,), (0,)):  # not a checkpoint of the quick fill (every 50 mm, 150 mm of drag)
         with pytest.raises(fill.v.InputError, match="--keep-at"):
             fill.check_keep_at(stepped, keep)

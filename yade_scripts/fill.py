@@ -15,6 +15,7 @@ import copy
 import json
 import math
 import os
+import re
 import shutil
 import time
 import tomllib
@@ -163,42 +164,76 @@ def speed_at(motion_cfg, d):
 
 
 SPEED_STEP_KEYS = ("slow_from_m", "slow_speed_m_s")
+MARK_FILE = re.compile(r"^(snap|pdr|frame)_(\d+)mm\.csv$")
+
+
+def check_start_from(src, out, cfg):
+    """Return (checkpoint.json, meta.json) of the fill in `src` (a fill folder or a kept-<D>mm/ one)
+    if a fill of cfg in `out` may start from its checkpoint (start_from), else raise InputError naming why."""
+    src, out = Path(src), Path(out)
+    if not (src / "checkpoint.json").is_file():
+        raise v.InputError(f"--start-from: {str(src)!r} holds no checkpoint (a complete fill keeps only its "
+                           f"--keep-at ones, in kept-<MM>mm/)")
+    if out.resolve() == src.resolve() or src.resolve() in out.resolve().parents:
+        raise v.InputError(f"--out: {str(out)!r} is --start-from's folder or inside it")
+    st = json.loads((src / "checkpoint.json").read_text())
+    meta = json.loads((src / "meta.json").read_text())
+
+    def shared(parameters):
+        p = records.fill_physics(parameters)
+        for key in SPEED_STEP_KEYS:
+            p["motion"].pop(key, None)
+        return p
+    differs = records.first_difference(shared(meta["parameters"]), shared(cfg))
+    if differs:
+        raise v.InputError(f"--start-from: {str(src)!r} is another fill: its {differs} differs (only the speed "
+                           f"step may)")
+    ds = cfg["run"]["sample_m"]
+    if any(speed_at(meta["parameters"]["motion"], k * ds) != speed_at(cfg["motion"], k * ds) for k in range(st["k"])):
+        raise v.InputError(f"--start-from: the drag speeds differ before {str(src)!r}'s checkpoint at "
+                           f"{st['k'] * ds * 1e3:.0f} mm (motion.slow_from_m must be at or after it)")
+    return st, meta
 
 
 def start_from(src, out, cfg):
-    """Make `out` a fill of `cfg` that resumes from the last checkpoint of the fill in `src`; return out.
-
-    Allowed when the two fills are the same up to that checkpoint: the same configuration but for
-    the preset's name and the speed step, and the same drag speed over every sample before it (so
-    a speed step at or after the checkpoint). Then resuming `out` gives, bitwise, the fill that
-    `cfg` would run from its start, without paying again for the drag both share. Copies the
-    records so far and the checkpoint; meta.json holds cfg and `started_from` (src's name, the
-    checkpoint's displacement in mm, src's git revision)."""
+    """Make `out` a fill of cfg that resumes from the checkpoint in `src`, when check_start_from
+    allows it; resuming it then gives, bitwise, the fill cfg runs from its start without paying
+    again for the drag both share. meta.json is cfg's with `started_from` (src relative to out,
+    the checkpoint's displacement in mm, src's git revision). Built aside, then put in place."""
     src, out = Path(src), Path(out)
-    if not (src / "checkpoint.json").is_file():
-        raise v.InputError(f"--start-from: {str(src)!r} holds no checkpoint (a complete fill keeps none)")
-    st = json.loads((src / "checkpoint.json").read_text())
-    meta = json.loads((src / "meta.json").read_text())
-    mine = json.loads(json.dumps(cfg, default=str))
-
-    def shared(c):
-        c = copy.deepcopy(c)
-        c.pop("preset", None)
-        for key in SPEED_STEP_KEYS:
-            c["motion"].pop(key, None)
-        return c
-    ds = cfg["run"]["sample_m"]
-    at_mm = st["k"] * ds * 1e3
-    if shared(meta["parameters"]) != shared(mine):
-        raise v.InputError(f"--start-from: {str(src)!r} is another scene or setting (only the preset's name and "
-                           f"the speed step may differ)")
-    if any(speed_at(meta["parameters"]["motion"], k * ds) != speed_at(mine["motion"], k * ds) for k in range(st["k"])):
-        raise v.InputError(f"--start-from: the drag speeds differ before {str(src)!r}'s checkpoint at {at_mm:.0f} mm "
-                           f"(motion.slow_from_m must be at or after it)")
-    meta.update(parameters=mine, complete=False,
-                started_from=dict(run=src.name, at_mm=at_mm, git_revision=meta.get("git_revision")))
-    copy_state(src, out, st, meta)
+    st, meta = check_start_from(src, out, cfg)
+    meta.pop("stopped", None)
+    meta.update(parameters=json.loads(json.dumps(cfg, default=str)), complete=False, **records.provenance(),
+                started_from=dict(run=os.path.relpath(src, out), at_mm=st["k"] * cfg["run"]["sample_m"] * 1e3,
+                                  git_revision=meta.get("git_revision")))
+    tmp = out.parent / f".tmp-{out.name}"
+    shutil.rmtree(tmp, ignore_errors=True)
+    copy_state(src, tmp, st, meta)
+    if json.loads((src / "checkpoint.json").read_text()) != st:
+        shutil.rmtree(tmp)
+        raise v.InputError(f"--start-from: the fill in {str(src)!r} checkpointed again while it was copied: try again")
+    if out.exists():
+        shutil.rmtree(out)  # empty, or --force asked to overwrite it (records.prepare_out_dir)
+    os.replace(tmp, out)
     return out
+
+
+def copy_state(src, dst, checkpoint, meta):
+    """Write to folder `dst` the state of the fill in `src` at `checkpoint` (its checkpoint.json, a
+    dict): force.csv and overlap.csv from the checkpoint's rows, the marks' files written by then,
+    the checkpoint's scene, `meta` as meta.json and, last, checkpoint.json."""
+    dst.mkdir(parents=True, exist_ok=True)
+    run = meta["parameters"]["run"]
+    at_mm, pdr_mm = checkpoint["k"] * run["sample_m"] * 1e3, run["pdr_step_m"] * 1e3
+    records.write_csv(dst / "force.csv", recorders.FORCE_COLUMNS, checkpoint["rows"])
+    records.write_csv(dst / "overlap.csv", guards.OVERLAP_COLUMNS, checkpoint.get("overlap_rows", []))
+    for f in sorted(src.glob("*_*mm.csv")):
+        m = MARK_FILE.match(f.name)
+        if m and int(m[2]) + (pdr_mm if m[1] == "pdr" else 0) <= at_mm + 1e-6:
+            shutil.copyfile(f, dst / f.name)
+    shutil.copyfile(src / checkpoint["state"], dst / checkpoint["state"])
+    records.write_json(dst / "meta.json", meta)
+    records.write_json(dst / "checkpoint.json", checkpoint)
 
 
 def check_keep_at(cfg, keep_at_mm):
@@ -211,19 +246,6 @@ def check_keep_at(cfg, keep_at_mm):
             raise v.InputError(f"--keep-at: {mm:g} mm is not a checkpoint of this fill (a multiple of "
                                f"{every:g} mm below {end:g} mm)")
     return tuple(round(mm) for mm in keep_at_mm)
-
-
-def copy_state(src, dst, checkpoint, meta):
-    """Copy a fill's state at `checkpoint` (its checkpoint.json, as a dict) from folder `src` to
-    `dst`: the records (*.csv), the checkpoint's scene, `meta` as meta.json and, last, so that dst
-    is resumable only when whole, checkpoint.json."""
-    dst.mkdir(parents=True, exist_ok=True)
-    for f in [*src.glob("*.csv"), src / checkpoint["state"]]:
-        tmp = dst / (".tmp-" + f.name)
-        tmp.write_bytes(f.read_bytes())
-        os.replace(tmp, dst / f.name)
-    records.write_json(dst / "meta.json", meta)
-    records.write_json(dst / "checkpoint.json", checkpoint)
 
 
 class FillRun:

@@ -92,6 +92,30 @@ def stopped(folder):
     return json.loads(path.read_text()).get("stopped") if path.exists() else None
 
 
+def fill_physics(parameters):
+    """Return a fill's parameters (a config or its meta.json's) as plain JSON without what does not
+    change the fill: the preset's name, the material file's place and its [calibration]
+    provenance. Two fills with equal physics are the same fill (the fill store's key)."""
+    p = json.loads(json.dumps(parameters, default=str))
+    p.pop("preset", None)
+    for k in ("source_file", "calibration", "description"):
+        p["material"].pop(k, None)
+    return p
+
+
+def first_difference(a, b, path=""):
+    """Return the dotted key of the first entry in which the nested dicts a and b differ, or None."""
+    for k in sorted(set(a) | set(b)):
+        x, y, here = a.get(k), b.get(k), f"{path}.{k}" if path else k
+        if isinstance(x, dict) and isinstance(y, dict):
+            found = first_difference(x, y, here)
+            if found:
+                return found
+        elif x != y:
+            return here
+    return None
+
+
 def provenance():
     """Return the software a record was made with: yade_version, malloc, git_revision."""
     from .runtime import allocator, yade_version
