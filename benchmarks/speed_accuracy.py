@@ -60,13 +60,10 @@ def load_settings(path):
 
 def job(setting, name, base, seed, out):
     """Return the batch job of one setting's fill of material file `base`."""
-    material = base
-    if setting.get("kn_factor", 1.0) != 1.0:
-        mat, f = materials.load(base), setting["kn_factor"]
-        material = variants.material_variant(
-            base, variants.variant_name(mat, "kn-factor", f), f"{base.name} with kn x {f:g} (benchmarks/"
-            f"speed_accuracy.py setting {name}): a numerical choice, not the corn's modulus", out,
-            contact={"kn_N_m": mat["contact"]["kn_N_m"] * f})
+    material, f = base, setting.get("kn_factor", 1.0)
+    if f != 1.0:
+        material = variants.kn_variant(base, f, out, f"{base.name} with kn x {f:g} (benchmarks/speed_accuracy.py "
+                                                     f"setting {name}): a numerical choice, not the corn's modulus")
     return dict(preset=setting["preset"], material=material, seed=seed, speed_mm_s=setting.get("speed_mm_s"),
                 dt_safety=setting.get("dt_safety"))
 

@@ -70,8 +70,8 @@ def job(sweep, x, base, mat, preset, seed, out):
         return dict(preset=preset, seed=seed, dt_safety=round(safety, 6),
                     material=variants.material_variant(base, name, note, out, rolling={"alpha_kr": x}))
     if sweep == "kn-factor":
-        changes = dict(contact={"kn_N_m": c["kn_N_m"] * x})
-    elif sweep == "cundall":
+        return dict(preset=preset, seed=seed, material=variants.kn_variant(base, x, out, note))
+    if sweep == "cundall":
         changes = dict(contact={"damping": x})
     else:
         e0 = c["restitution"]  # the steel's scaled with the grains', within what a grain restitution x allows

@@ -4,13 +4,14 @@ so that the kn-factor sweep and the speed-accuracy chart's softer settings say w
 K0 and density are. Below kn x 1 the scene's stiffness is a numerical choice, not the corn's E.
 
   /usr/bin/python3 benchmarks/stiffness_oedometer.py [--factors 1 0.25 0.0625] [--seeds 1 2 3]
-                                                     [--runs runs/oedometer-kn] [--out benchmarks/results/stability]
+                                                     [--runs runs/oedometer-kn] [--out benchmarks/results/stiffness-oedometer]
 
-The material variants are the stability benchmark's (studies/variants.py, in <out>/materials/).
-Each test runs as a single-thread process (--jobs at once); a complete one in --runs is reused.
+The material variants are written to <out>/materials/ (studies/variants.kn_variant). Each test runs
+as a single-thread process (--jobs at once); a complete one of the same material in --runs is reused.
 Writes <out>/kn-factor-oedometer.csv (one row per material, factor and seed: M_Pa, K0,
 bulk_density_kg_m3, peak_strain, the run) and kn-factor-oedometer-summary.csv (per material and
-factor: the seed means, and the modulus against kn x 1 paired by seed with its 95 % half width).
+factor: the seed means, sd of K0 and density, and the modulus against kn x 1 paired by seed with its
+95 % half width).
 """
 import json
 import sys
@@ -27,18 +28,14 @@ from yade_scripts import materials, records, validate  # noqa: E402
 MATERIALS = [ROOT / "calibration/materials/corn-no-rolling.toml", ROOT / "calibration/materials/corn-rolling.toml"]
 
 
-def variant(base, factor, out):
-    """Return the material file of `base` with kn x factor (the stability benchmark's kn-factor variant)."""
-    mat = materials.load(base)
-    return variants.material_variant(base, variants.variant_name(mat, "kn-factor", factor),
-                                     f"{base.name} with kn-factor = {factor:g} (benchmarks/stability.py)", out,
-                                     contact={"kn_N_m": mat["contact"]["kn_N_m"] * factor})
-
-
 def oedometer(material, seed, folder):
-    """Run (or reuse) the oedometer of `material` at `seed` in `folder`; return its meta.json."""
+    """Run the oedometer of the material file `material` at `seed` in `folder`, unless it holds a
+    complete test of the same material; return its meta.json."""
+    want = records.fill_physics({"material": materials.load(material)})["material"]
     try:
-        return records.read_meta(folder)
+        meta = records.read_meta(folder)
+        if records.fill_physics({"material": meta["material"]})["material"] == want and meta["seed"] == seed:
+            return meta
     except records.IncompleteRecord:
         pass
     folder.parent.mkdir(parents=True, exist_ok=True)
@@ -66,6 +63,7 @@ def summary(table):
         r, _, half = paired_ratio_interval(pairs.M_Pa_ref, pairs.M_Pa)
         rows.append(dict(material=material, kn_factor=factor, seeds=len(g), M_Pa=g.M_Pa.mean(), K0=g.K0.mean(),
                          K0_sd=g.K0.std(), bulk_density_kg_m3=g.bulk_density_kg_m3.mean(),
+                         bulk_density_sd_kg_m3=g.bulk_density_kg_m3.std(),
                          peak_strain=g.peak_strain.mean(), M_ratio=r, M_ratio_95=half))
     return pd.DataFrame(rows).sort_values(["material", "kn_factor"], ascending=[True, False])
 
@@ -75,16 +73,20 @@ def main():
     ap.add_argument("--factors", type=float, nargs="+", default=[1.0, 0.25, 0.0625])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--runs", default=str(ROOT / "runs" / "oedometer-kn"))
-    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "stability"))
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "stiffness-oedometer"))
     engine.add_options(ap)
     args = ap.parse_args()
     for f in args.factors:
         validate.number("--factors", f, lo=1e-4, hi=1.0)
-    if 1.0 not in args.factors:
-        raise validate.InputError("--factors: give 1 among them (the modulus is read against kn x 1)")
+    for s in args.seeds:
+        validate.number("--seeds", s, lo=1, hi=2**31 - 1, integer=True)
+    if 1.0 not in args.factors or len(set(args.factors)) < len(args.factors) or len(set(args.seeds)) < len(args.seeds):
+        raise validate.InputError("--factors and --seeds: give each once, and 1 among the factors (the modulus is "
+                                  "read against kn x 1)")
     out, runs = Path(args.out), Path(args.runs)
     names = {b: materials.load(b)["name"] for b in MATERIALS}
-    tests = [(names[b], f, s, variant(b, f, out), runs / f"{names[b]}-kn-{f:g}-s{s}")
+    note = "{} with kn-factor = {:g} (benchmarks/stiffness_oedometer.py): a numerical choice, not the corn's modulus"
+    tests = [(names[b], f, s, variants.kn_variant(b, f, out, note.format(b.name, f)), runs / f"{names[b]}-kn-{f:g}-s{s}")
              for b in MATERIALS for f in args.factors for s in args.seeds]
     metas = engine.run([(oedometer, mat, s, folder) for _, _, s, mat, folder in tests], engine.where(args))
     table = pd.DataFrame([row(name, f, s, m, folder.name) for (name, f, s, _, folder), m in zip(tests, metas)])

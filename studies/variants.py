@@ -34,3 +34,11 @@ def material_variant(base, name, note, out, remove=(), **sections):
     if not path.exists() or path.read_text() != text:
         records.atomic_write_text(path, text)
     return path
+
+
+def kn_variant(base, factor, out, note):
+    """Return the file of material `base` with kn times `factor` (the variant named "kn-factor"),
+    headed by `note`: a softer contact is a numerical choice, not the corn's modulus."""
+    mat = materials.load(base)
+    return material_variant(base, variant_name(mat, "kn-factor", factor), note, out,
+                            contact={"kn_N_m": mat["contact"]["kn_N_m"] * factor})

@@ -24,7 +24,7 @@ def test_the_modulus_is_paired_against_kn_x_1():
     assert s.loc[0.25, "K0"] == pytest.approx(0.42) and s.loc[0.25, "seeds"] == 3
 
 
-@pytest.mark.parametrize("args, field", [(["--factors", "0.25"], "give 1 among them"),
+@pytest.mark.parametrize("args, field", [(["--factors", "0.25"], "1 among the factors"), (["--factors", "1", "1"], "give each once"),
                                          (["--factors", "1", "2"], "--factors")])
 def test_bad_factors_are_refused(tmp_path, args, field):
     res = run_script([ROOT / "benchmarks/stiffness_oedometer.py", *args, "--out", tmp_path / "o", "--runs", tmp_path],
