@@ -14,8 +14,9 @@ and left out. Writes <out>/fills.csv from the records of every complete fill of 
 mean draft over 600-800 mm, the fill at 800 mm, the drag's wall time, which two fills side by side
 on this machine share), then points.csv and speed-accuracy.png from it (postproc/speed_accuracy.py,
 which rebuilds them alone), and the drag-speed sweep of the settings that change the reference's
-drag speed only: <stability>/drag-speed-<material>.csv, which postproc/stability.py charts and
-reads for the speed past which the draft is no longer within 5 % of the rig's (its limits.csv).
+drag speed only: <stability>/drag-speed-mm_s-<material>.csv, which postproc/stability.py charts
+and reads for the speed past which the draft is no longer within 5 % of the rig's (its limits.csv).
+A fill that failed (a guard stopped it, its bed was refused, it raised) is a row with its failure.
 """
 import sys
 import tomllib
@@ -29,6 +30,7 @@ from postproc import speed_accuracy, stability  # noqa: E402
 from postproc.records import load_fill, row_at, windowed_mean  # noqa: E402
 from studies import batch, engine, variants  # noqa: E402
 from yade_scripts import materials, records, validate  # noqa: E402
+from yade_scripts.fill import load_config, speed_at  # noqa: E402
 
 MATERIALS = [ROOT / "calibration/materials/corn-no-rolling.toml", ROOT / "calibration/materials/corn-rolling.toml"]
 SETTING_KEYS = ["preset", "speed_mm_s", "dt_safety", "kn_factor"]
@@ -52,7 +54,7 @@ def load_settings(path):
         validate.known_keys(f"setting.{name}", s, set(SETTING_KEYS))
         if "preset" not in s:
             raise validate.InputError(f"setting.{name}.preset: missing")
-        for key, lo, hi in (("speed_mm_s", 1.0, 1000.0), ("dt_safety", 0.05, 3.0), ("kn_factor", 1e-4, 1.0)):
+        for key, lo, hi in (("speed_mm_s", 1.0, 1000.0), ("dt_safety", 0.05, 3.0), ("kn_factor", 1e-4, 4.0)):
             if key in s:
                 validate.number(f"setting.{name}.{key}", s[key], lo=lo, hi=hi)
     return cfg
@@ -72,13 +74,20 @@ def fill_row(folder):
     """Return what the chart reads of a complete fill's records: draft_N (mean over 600-800 mm),
     fill_mass_kg (at 800 mm), wall_s and steps, the drag's wall time and steps (from its first
     sample to its last, as batch.result_row takes them: a bed built or loaded before the drag is not
-    the setting's cost), and drag_speed_mm_s, the speed it started at (its meta.json's motion)."""
+    the setting's cost)."""
     meta, force = load_fill(folder)
     first, last = force.iloc[0], force.iloc[-1]
     return dict(draft_N=windowed_mean(force, "draft_N", *WINDOW_MM),
                 fill_mass_kg=float(row_at(force, FILL_AT_MM).fill_mass_kg),
-                wall_s=float(last.wall_s - first.wall_s), steps=int(last.steps - first.steps),
-                drag_speed_mm_s=1e3 * meta["parameters"]["motion"]["speed_m_s"], run=Path(folder).name)
+                wall_s=float(last.wall_s - first.wall_s), steps=int(last.steps - first.steps), run=Path(folder).name)
+
+
+def window_speed_mm_s(setting):
+    """Return a setting's drag speed (mm/s) where the draft's window starts (a speed step's second speed)."""
+    motion = load_config(setting["preset"])["motion"]
+    if "speed_mm_s" in setting:
+        motion["speed_m_s"] = setting["speed_mm_s"] / 1e3
+    return 1e3 * speed_at(motion, WINDOW_MM[0] / 1e3)
 
 
 def main():
@@ -107,23 +116,25 @@ def main():
     failed = dict(zip(todo, engine.run([(_run, store[k], batch.fill_args(**jobs[k])) for k in todo], batch.where(args))))
     rows = []
     for (n, base, s), folder in store.items():
-        if not complete(folder):  # a fill that failed is not complete either
-            continue
+        note = failed.get((n, base, s), "")
+        if complete(folder):
+            result = dict(fill_row(folder), failure="")
+        elif note or records.stopped(folder):  # failed now, or stopped by a guard before
+            result = dict(failure=stability.failure({"stable": False, "note": note}, folder), run=folder.name)
+            print(f"{n} {family[base]} seed {s}: {result['failure']}", flush=True)
+        else:
+            continue  # not run (--only)
         setting = cfg["setting"][n]
         rows.append(dict(material=family[base], name=n, seed=s, **{k: setting.get(k) for k in SETTING_KEYS},
-                         is_reference=n == cfg["reference"], is_default=n == cfg["default"], **fill_row(folder)))
-    for (n, base, s), note in failed.items():
-        if note:
-            print(f"{n} {family[base]} seed {s}: {note}", flush=True)
+                         window_speed_mm_s=window_speed_mm_s(setting), is_reference=n == cfg["reference"],
+                         is_default=n == cfg["default"], **result))
     for base in MATERIALS:
-        if not any(r["is_reference"] and r["material"] == family[base] for r in rows):
+        if not any(r["is_reference"] and r["material"] == family[base] and not r["failure"] for r in rows):
             raise RuntimeError(f"the reference setting {cfg['reference']!r} has no complete fill of {family[base]} "
                                f"in {args.reference_runs}: no error can be paired")
     out.mkdir(parents=True, exist_ok=True)
     records.atomic_write_text(out / "fills.csv", pd.DataFrame(rows).to_csv(index=False))
-    print(speed_accuracy.rebuild(out).round(2).to_string(index=False))
-    for path in speed_accuracy.write_speed_sweeps(out, args.stability):
-        print(path.name, stability.rebuild_sweep(path)[1].to_string(index=False), sep="\n")
+    print(speed_accuracy.rebuild(out, args.stability).round(2).to_string(index=False))
     return 0
 
 

@@ -2,11 +2,13 @@
 needed): each setting's wall time, its speedup and its paired errors against the rig-speed
 reference, the Pareto front, and the chart.
 
-  /usr/bin/python3 postproc/speed_accuracy.py DIR     (DIR/fills.csv -> DIR/points.csv, DIR/speed-accuracy.png)
+  /usr/bin/python3 postproc/speed_accuracy.py DIR [--stability DIR2]
+      (DIR/fills.csv -> DIR/points.csv, DIR/speed-accuracy.png; the drag-speed sweep -> DIR2)
 
 fills.csv holds one row per fill: material, name (the setting), seed, draft_N (mean over
-600-800 mm), fill_mass_kg (at 800 mm), wall_s and steps (the drag's), drag_speed_mm_s, is_reference,
-is_default, and the setting's columns. A setting's error is the paired ratio over the
+600-800 mm), fill_mass_kg (at 800 mm), wall_s and steps (the drag's), window_speed_mm_s (the drag
+speed at 600 mm), failure ("" if it ran; postproc/stability.failure's text if not, and nothing
+read), is_reference, is_default, and the setting's columns. A setting's error is the paired ratio over the
 seeds it shares with the reference, minus one (postproc.stats.paired_ratio_interval: its 95 % half
 width needs two seeds).
 """
@@ -21,6 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from postproc import stability  # noqa: E402
 from postproc.stats import paired_ratio_interval  # noqa: E402
 from yade_scripts import records, validate  # noqa: E402  (plain files, no YADE)
 
@@ -35,7 +38,8 @@ def points(fills):
     and fill's paired errors (%) against the reference's fills of the same seeds, with their 95 %
     half widths; on_front marks the Pareto front (pareto_front)."""
     rows = []
-    for material, g in fills.groupby("material", sort=False):
+    ran = fills[fills.failure.fillna("") == ""] if "failure" in fills else fills
+    for material, g in ran.groupby("material", sort=False):
         ref = g[g.is_reference]
         if ref.name.nunique() != 1:
             raise ValueError(f"fills.csv: material {material} needs exactly one reference setting, has "
@@ -91,56 +95,68 @@ def chart(pts, path):
     plt.close(fig)
 
 
+SWEEP = "drag-speed-mm_s"
+"""The drag-speed sweep's name in the stability tables: its values are speeds in mm/s."""
+
+
 def speed_sweeps(fills):
     """Return {material: the drag-speed sweep's table}, in postproc/stability.py's form (sweep,
     material, reference, value, seed, failure, draft_N, fill_mass_kg, drag_steps, drag_wall_s):
-    the complete fills of the settings that differ from the reference only in their drag speed
-    (the reference's preset, no dt_safety or kn_factor; value = drag_speed_mm_s), so that the
-    stability post-processing reads the speed past which the draft leaves 5 % of the rig's."""
+    the fills, complete or failed, of the settings that differ from the reference only in their
+    drag speed (the reference's preset, no dt_safety or kn_factor; value = window_speed_mm_s), so
+    that the stability post-processing reads the speed past which the draft leaves 5 % of the rig's."""
     out = {}
     for material, g in fills.groupby("material", sort=False):
-        ref = g[g.is_reference]
-        if ref.dt_safety.notna().any() or ref.kn_factor.notna().any():
-            continue  # the reference is not its preset's own scene: no sweep of the speed alone
+        ref = g[g.is_reference & (g.failure.fillna("") == "")]
+        if ref.empty or ref.dt_safety.notna().any() or ref.kn_factor.notna().any():
+            continue  # no reference fill, or not its preset's own scene: no sweep of the speed alone
         s = g[(g.preset == ref.preset.iloc[0]) & g.dt_safety.isna() & g.kn_factor.isna()]
         out[material] = pd.DataFrame(dict(
-            sweep="drag-speed", material=material, reference=ref.drag_speed_mm_s.iloc[0], value=s.drag_speed_mm_s,
-            seed=s.seed, failure="", draft_N=s.draft_N, fill_mass_kg=s.fill_mass_kg, drag_steps=s.steps,
+            sweep=SWEEP, material=material, reference=ref.window_speed_mm_s.iloc[0], value=s.window_speed_mm_s,
+            seed=s.seed,
+            failure=s.failure.fillna(""), draft_N=s.draft_N, fill_mass_kg=s.fill_mass_kg, drag_steps=s.steps,
             drag_wall_s=s.wall_s, run=s.run))
     return out
 
 
-def write_speed_sweeps(folder, stability_dir):
-    """Write drag-speed-<material>.csv in `stability_dir` from `folder`/fills.csv (speed_sweeps) for
+def write_speed_sweeps(fills, stability_dir):
+    """Write <stability_dir>/drag-speed-mm_s-<material>.csv (speed_sweeps of the fills table) for
     each material with a speed besides the reference's; return their paths."""
-    fills, paths = pd.read_csv(Path(folder) / "fills.csv"), []
+    paths = []
     for material, table in speed_sweeps(fills).items():
         if table.value.nunique() < 2:
             continue
-        path = Path(stability_dir) / f"drag-speed-{material}.csv"
+        path = Path(stability_dir) / f"{SWEEP}-{material}.csv"
         path.parent.mkdir(parents=True, exist_ok=True)
         records.atomic_write_text(path, table.sort_values(["value", "seed"]).to_csv(index=False))
         paths.append(path)
     return paths
 
 
-def rebuild(folder):
-    """Write points.csv and speed-accuracy.png in `folder` from its fills.csv; return the points."""
+def rebuild(folder, stability_dir=None):
+    """Write points.csv and speed-accuracy.png in `folder` from its fills.csv and, if
+    `stability_dir` is given, the drag-speed sweep's tables there with their summaries, charts and
+    limits (postproc/stability.py); return the points."""
     folder = Path(folder)
     fills = pd.read_csv(folder / "fills.csv")
     pts = points(fills)
     records.atomic_write_text(folder / "points.csv", pts.to_csv(index=False))
     chart(pts, folder / "speed-accuracy.png")
+    if stability_dir is not None:
+        for path in write_speed_sweeps(fills, stability_dir):
+            stability.rebuild_sweep(path)
     return pts
 
 
 def main():
     ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folder", help="folder holding fills.csv")
+    ap.add_argument("--stability", metavar="DIR", help="also write the drag-speed sweep's tables, charts and limits "
+                                                       "there (benchmarks/results/stability)")
     args = ap.parse_args()
     if not (Path(args.folder) / "fills.csv").is_file():
         raise validate.InputError(f"folder: {args.folder} holds no fills.csv")
-    print(rebuild(args.folder).round(2).to_string(index=False))
+    print(rebuild(args.folder, args.stability).round(2).to_string(index=False))
     return 0
 
 

@@ -80,8 +80,9 @@ def test_the_settings_file_is_checked(tmp_path):
 
 def speed_fills():
     """Fills of one material at 10 (the reference), 20, 50, 100 and 200 mm/s (the default, its
-    preset's speed) and one kn setting at 200 mm/s, whose draft rises by the known gains with the
-    speed, scattered by +-0.5 % between seeds."""
+    preset's speed), whose draft rises by the known gains with the speed, scattered by +-0.5 %
+    between seeds; seed 3 at 200 mm/s stopped by a guard; and three fills that are not of the speed
+    sweep: a kn setting, a time-step setting and another preset at 200 mm/s."""
     gains = {10.0: 1.0, 20.0: 1.01, 50.0: 1.02, 100.0: 1.10, 200.0: 1.25}
     rows = []
     for speed, gain in gains.items():
@@ -90,25 +91,32 @@ def speed_fills():
             rows.append(dict(material="corn-no-rolling", name=f"v{speed:g}", seed=seed, preset="default",
                              speed_mm_s=None if speed == 200.0 else speed, dt_safety=None, kn_factor=None,
                              draft_N=(20 + seed) * (gain + noise), fill_mass_kg=2.0, wall_s=2000.0 / speed,
-                             steps=int(1e6 / speed), drag_speed_mm_s=speed, is_reference=speed == 10.0,
+                             steps=int(1e6 / speed), window_speed_mm_s=speed, failure="", is_reference=speed == 10.0,
                              is_default=speed == 200.0, run=f"run-{speed:g}-{seed}"))
-    kn = dict(rows[-1], name="kn4", kn_factor=0.25, draft_N=50.0, is_default=False)
-    return pd.DataFrame([*rows, kn])
+    stopped = dict(rows[-1], draft_N=None, fill_mass_kg=None, wall_s=None, steps=None,
+                   failure="guard: time step too large")
+    others = [dict(rows[-2], name="kn4", kn_factor=0.25, draft_N=50.0, is_default=False),
+              dict(rows[-2], name="dt09", dt_safety=0.9, draft_N=50.0, is_default=False),
+              dict(rows[-2], name="d20", preset="coarse-20", draft_N=50.0, is_default=False)]
+    return pd.DataFrame([*rows[:-1], stopped, *others])
 
 
 def test_the_drag_speed_sweep_gives_the_quasi_static_limit(tmp_path):
     fills = speed_fills()
     sweep = speed_accuracy.speed_sweeps(fills)["corn-no-rolling"]
-    assert sorted(sweep.value.unique()) == [10.0, 20.0, 50.0, 100.0, 200.0]  # the kn setting is not a speed
-    assert (sweep.reference == 10.0).all() and len(sweep) == 15
+    assert sorted(sweep.value.unique()) == [10.0, 20.0, 50.0, 100.0, 200.0]  # the other settings are not speeds
+    assert (sweep.reference == 10.0).all() and len(sweep) == 15 and (sweep.draft_N != 50.0).all()
     fills.to_csv(tmp_path / "fills.csv", index=False)
-    [path] = speed_accuracy.write_speed_sweeps(tmp_path, tmp_path / "stability")
-    assert path.name == "drag-speed-corn-no-rolling.csv"
+    speed_accuracy.rebuild(tmp_path, tmp_path / "stability")
+    path = tmp_path / "stability" / "drag-speed-mm_s-corn-no-rolling.csv"
     summary, lim = stability.rebuild_sweep(path)
     row = lim.iloc[0]
     assert row.side == "above" and row.last_within_5pct == 50.0 and row.first_not_within == 100.0
     assert row.first_over_5pct == 100.0 and row.draft_change_pct == pytest.approx(10.0, abs=0.5)
-    assert (tmp_path / "stability" / "limits.csv").exists() and path.with_suffix(".png").stat().st_size > 10_000
+    assert row.last_all_ran == 100.0 and row.first_failure == 200.0 and row.failure == "guard"
+    assert path.with_suffix(".png").stat().st_size > 10_000
+    pts = pd.read_csv(tmp_path / "points.csv").set_index("name")
+    assert pts.loc["v200", "seeds"] == 2  # the stopped fill is not a point's
 
 
 def test_a_fill_row_reads_the_committed_default_fill():
@@ -120,7 +128,13 @@ def test_a_fill_row_reads_the_committed_default_fill():
     row = bench.fill_row(folder)
     assert row["draft_N"] == pytest.approx(table.draft_N_600_800mm, rel=1e-12)
     assert row["fill_mass_kg"] == pytest.approx(table.fill_mass_kg_800mm, rel=1e-12)
-    assert row["drag_speed_mm_s"] == 200.0 and 0 < row["steps"] < table.steps and row["wall_s"] > 0
+    assert 0 < row["steps"] < table.steps and row["wall_s"] > 0
+
+
+def test_the_window_speed_is_the_speed_step_s_second():
+    assert bench.window_speed_mm_s({"preset": "default"}) == 200.0
+    assert bench.window_speed_mm_s({"preset": "default", "speed_mm_s": 10.0}) == 10.0
+    assert bench.window_speed_mm_s({"preset": "rig-speed-step"}) == 10.0
 
 
 def test_every_setting_makes_a_valid_fill(tmp_path):
