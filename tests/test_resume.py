@@ -90,3 +90,14 @@ def test_a_speed_step_started_from_another_fills_checkpoint_is_the_fill_run_from
     for keep in ((75,), (150,), (0,)):  # not a checkpoint of the quick fill (every 50 mm, 150 mm of drag)
         with pytest.raises(fill.v.InputError, match="--keep-at"):
             fill.check_keep_at(stepped, keep)
+
+
+def test_a_refused_start_from_leaves_out_as_it_was(tmp_path):
+    """--start-from is checked before --out is prepared: with --force, a source without a checkpoint
+    is refused in one line and --out keeps its files."""
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "force.csv").write_text("an earlier run's\n")
+    (tmp_path / "src").mkdir()
+    res = run_script(ARGS + ["--start-from", tmp_path / "src", "--out", tmp_path / "out", "--force"], tmp_path)
+    assert res.returncode == 2 and "--start-from" in res.stderr and "holds no checkpoint" in res.stderr
+    assert (tmp_path / "out" / "force.csv").read_text() == "an earlier run's\n"
