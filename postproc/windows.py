@@ -38,6 +38,8 @@ def main():
     ap.add_argument("--csv", help="also write the table here")
     args = ap.parse_args()
     validate.number("--step", args.step, lo=1.0, hi=1000.0)
+    if len({Path(r).name for r in args.runs}) < len(args.runs):
+        raise validate.InputError("RUN_DIR: two folders of the same name (the table's columns are the names)")
     for r in args.runs:
         if not (Path(r) / "force.csv").is_file() and not (Path(r) / "force.csv.gz").is_file():
             raise validate.InputError(f"RUN_DIR: {r} holds no force.csv")

@@ -62,12 +62,11 @@ def main(argv=None):
     out = args.out or os.path.join("runs", f"fill-{args.preset}")
     if args.start_from and args.resume:
         raise InputError("--start-from: give it or --resume, not both")
-    if args.start_from:
-        fill.check_start_from(args.start_from, out, cfg)  # before prepare_out_dir may empty --out
-    out = records.prepare_out_dir(out, args.force, args.resume)
-    if args.start_from:
-        fill.start_from(args.start_from, out, cfg)
+    if args.start_from:  # --out is replaced only once the fork is whole
+        out = fill.start_from(args.start_from, out, cfg, args.force)
         args.resume = True
+    else:
+        out = records.prepare_out_dir(out, args.force, args.resume)
     if args.resume:
         saved = json.loads((out / "meta.json").read_text())["parameters"]
         differs = records.first_difference(records.fill_physics(saved), records.fill_physics(cfg))

@@ -137,6 +137,7 @@ def command_line(args):
     parts = ["/usr/bin/python3", "studies/rolling_study.py", "--preset", args.preset, "--seeds", *map(str, args.seeds)]
     for flag, val in (("--speed", args.speed), ("--dt-safety", args.dt_safety), ("--body-order", args.body_order)):
         parts += [] if val is None else [flag, f"{val:g}" if isinstance(val, float) else str(val)]
+    parts += ["--keep-at", *(f"{mm:g}" for mm in args.keep_at)] if args.keep_at else []
     for flag, path in (("--in-bed", args.in_bed), ("--speed-accuracy", args.speed_accuracy)):
         parts += [] if path is None else [flag, _portable(path, Path(path).name)]
     return " ".join(parts + ["--out", _portable(args.out, "DIR")])
@@ -181,6 +182,8 @@ def main():
     if len(set(args.seeds)) < len(args.seeds):
         raise InputError(f"--seeds: {' '.join(map(str, args.seeds))} names a seed twice")
     extras = check_extras(args)
+    from yade_scripts.fill import check_keep_at, load_config
+    check_keep_at(load_config(args.preset), args.keep_at)  # once, before any fill starts
     out, runs = Path(args.out), Path(args.runs)
     jobs = batch.store({(name, s): dict(preset=args.preset, material=MATERIALS[name], seed=s,
                                              speed_mm_s=args.speed, dt_safety=args.dt_safety,

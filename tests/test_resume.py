@@ -59,21 +59,30 @@ def test_a_speed_step_started_from_another_fills_checkpoint_is_the_fill_run_from
     monkeypatch.setattr(packing, "CACHE_DIR", tmp_path / "cache")
     quiet = dict(log=lambda *a: None)
     stepped = fill.load_config("quick", None, STEP)
+    (tmp_path / "whole" / "kept-50mm").mkdir(parents=True)  # a former run's, in a folder run again with --force
+    (tmp_path / "constant").mkdir()
     for name, cfg, keep in (("whole", stepped, ()), ("constant", fill.load_config("quick"), (100,))):
-        (tmp_path / name).mkdir()
         fill.FillRun(cfg, tmp_path / name, keep_at_mm=fill.check_keep_at(cfg, keep), **quiet).run()
         yade_O.reset()
+    assert not (tmp_path / "whole" / "kept-50mm").exists()
     kept = tmp_path / "constant" / "kept-100mm"
     assert not list((tmp_path / "constant").glob("checkpoint*")) and (kept / "checkpoint.json").exists()
     assert len(pd.read_csv(kept / "force.csv")) == 50 and not (kept / "pdr_100mm.csv").exists()
-    (kept / "snap_150mm.csv").write_text("as a source still running past its checkpoint would hold\n")
-    fill.start_from(kept, tmp_path / "forked", fill.load_config("quick", str(ROOT / "tests/reference/quick-material.toml"), STEP))
-    assert not (tmp_path / "forked" / "snap_150mm.csv").exists()  # only what was written by the checkpoint
+    for name in ("snap_150mm.csv", "pdr_100mm.csv"):  # as a source still running past its checkpoint would hold
+        (kept / name).write_text("written after the checkpoint\n")
+    elsewhere = fill.load_config("quick", None, STEP)
+    elsewhere["material"]["source_file"] = "/another/clone/tests/reference/quick-material.toml"
+    fill.start_from(kept, tmp_path / "forked", elsewhere)
+    assert sorted(p.name for p in (tmp_path / "forked").iterdir()) == sorted(
+        ["force.csv", "overlap.csv", "meta.json", "checkpoint.json", "checkpoint-000050.yade.gz", "snap_0mm.csv",
+         "snap_100mm.csv"])  # only what the source had written by its checkpoint
     meta = fill.FillRun(stepped, tmp_path / "forked", **quiet).run(resume=True)
     assert meta["started_from"]["run"] == "../constant/kept-100mm" and meta["started_from"]["at_mm"] == pytest.approx(100.0)
     a, b = (pd.read_csv(tmp_path / n / "force.csv").drop(columns="wall_s") for n in ("whole", "forked"))
     pd.testing.assert_frame_equal(a, b, check_exact=True)
-    for name in ("overlap.csv", "snap_100mm.csv", "pdr_100mm.csv"):
+    tables = sorted(p.name for p in (tmp_path / "whole").glob("*.csv") if p.name != "force.csv")
+    assert tables == sorted(p.name for p in (tmp_path / "forked").glob("*.csv") if p.name != "force.csv")
+    for name in tables:
         pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "whole" / name), pd.read_csv(tmp_path / "forked" / name),
                                       check_exact=True, obj=name)
     # what may not start from that checkpoint: a step before it, another setting; nothing is written
@@ -84,9 +93,11 @@ def test_a_speed_step_started_from_another_fills_checkpoint_is_the_fill_run_from
         assert not (tmp_path / "refused").exists()
     with pytest.raises(fill.v.InputError, match="holds no checkpoint"):
         fill.start_from(tmp_path / "whole", tmp_path / "refused", stepped)
-    for out in (kept, kept / "inside"):
+    for out in (kept, kept / "inside", tmp_path / "constant"):
         with pytest.raises(fill.v.InputError, match="--out"):
-            fill.start_from(kept, out, stepped)
+            fill.start_from(kept, out, stepped, force=True)
+    with pytest.raises(fill.v.InputError, match="--out: .* not an empty folder"):
+        fill.start_from(kept, tmp_path / "whole", stepped)
     for keep in ((75,), (150,), (0,)):  # not a checkpoint of the quick fill (every 50 mm, 150 mm of drag)
         with pytest.raises(fill.v.InputError, match="--keep-at"):
             fill.check_keep_at(stepped, keep)

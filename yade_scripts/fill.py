@@ -15,7 +15,6 @@ import copy
 import json
 import math
 import os
-import re
 import shutil
 import time
 import tomllib
@@ -164,7 +163,6 @@ def speed_at(motion_cfg, d):
 
 
 SPEED_STEP_KEYS = ("slow_from_m", "slow_speed_m_s")
-MARK_FILE = re.compile(r"^(snap|pdr|frame)_(\d+)mm\.csv$")
 
 
 def check_start_from(src, out, cfg):
@@ -174,8 +172,9 @@ def check_start_from(src, out, cfg):
     if not (src / "checkpoint.json").is_file():
         raise v.InputError(f"--start-from: {str(src)!r} holds no checkpoint (a complete fill keeps only its "
                            f"--keep-at ones, in kept-<MM>mm/)")
-    if out.resolve() == src.resolve() or src.resolve() in out.resolve().parents:
-        raise v.InputError(f"--out: {str(out)!r} is --start-from's folder or inside it")
+    a, b = out.resolve(), src.resolve()
+    if a == b or b in a.parents or a in b.parents:
+        raise v.InputError(f"--out: {str(out)!r} is --start-from's folder, inside it or holds it")
     st = json.loads((src / "checkpoint.json").read_text())
     meta = json.loads((src / "meta.json").read_text())
 
@@ -195,54 +194,68 @@ def check_start_from(src, out, cfg):
     return st, meta
 
 
-def start_from(src, out, cfg):
+def start_from(src, out, cfg, force=False):
     """Make `out` a fill of cfg that resumes from the checkpoint in `src`, when check_start_from
     allows it; resuming it then gives, bitwise, the fill cfg runs from its start without paying
     again for the drag both share. meta.json is cfg's with `started_from` (src relative to out,
-    the checkpoint's displacement in mm, src's git revision). Built aside, then put in place."""
+    the checkpoint's displacement in mm, src's git revision). Built aside, then put in place: an
+    existing non-empty `out` only with `force`, and it stays as it was if anything fails."""
     src, out = Path(src), Path(out)
     st, meta = check_start_from(src, out, cfg)
+    if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not force)):
+        raise v.InputError(f"--out: {str(out)!r} exists and is not an empty folder (use --force to overwrite)")
     meta.pop("stopped", None)
     meta.update(parameters=json.loads(json.dumps(cfg, default=str)), complete=False, **records.provenance(),
                 started_from=dict(run=os.path.relpath(src, out), at_mm=st["k"] * cfg["run"]["sample_m"] * 1e3,
                                   git_revision=meta.get("git_revision")))
-    tmp = out.parent / f".tmp-{out.name}"
-    shutil.rmtree(tmp, ignore_errors=True)
-    copy_state(src, tmp, st, meta)
-    if json.loads((src / "checkpoint.json").read_text()) != st:
-        shutil.rmtree(tmp)
-        raise v.InputError(f"--start-from: the fill in {str(src)!r} checkpointed again while it was copied: try again")
-    if out.exists():
-        shutil.rmtree(out)  # empty, or --force asked to overwrite it (records.prepare_out_dir)
-    os.replace(tmp, out)
-    return out
+    try:
+        place_state(src, out, st, meta)
+        if json.loads((src / "checkpoint.json").read_text()) == st:
+            return out
+    except OSError:
+        pass  # the source checkpointed again, or ended, while it was copied
+    raise v.InputError(f"--start-from: the fill in {str(src)!r} changed while it was copied: try again")
 
 
-def copy_state(src, dst, checkpoint, meta):
-    """Write to folder `dst` the state of the fill in `src` at `checkpoint` (its checkpoint.json, a
-    dict): force.csv and overlap.csv from the checkpoint's rows, the marks' files written by then,
-    the checkpoint's scene, `meta` as meta.json and, last, checkpoint.json."""
-    dst.mkdir(parents=True, exist_ok=True)
+def place_state(src, dst, checkpoint, meta):
+    """Put in folder `dst`, replacing it whole, the state of the fill in `src` at `checkpoint` (its
+    checkpoint.json, a dict): force.csv and overlap.csv from the checkpoint's rows, the snapshots,
+    frames and PDR files written by then, the checkpoint's scene, `meta` as meta.json and
+    checkpoint.json. Built in a sibling folder and renamed, so dst is never half made."""
     run = meta["parameters"]["run"]
-    at_mm, pdr_mm = checkpoint["k"] * run["sample_m"] * 1e3, run["pdr_step_m"] * 1e3
-    records.write_csv(dst / "force.csv", recorders.FORCE_COLUMNS, checkpoint["rows"])
-    records.write_csv(dst / "overlap.csv", guards.OVERLAP_COLUMNS, checkpoint.get("overlap_rows", []))
-    for f in sorted(src.glob("*_*mm.csv")):
-        m = MARK_FILE.match(f.name)
-        if m and int(m[2]) + (pdr_mm if m[1] == "pdr" else 0) <= at_mm + 1e-6:
-            shutil.copyfile(f, dst / f.name)
-    shutil.copyfile(src / checkpoint["state"], dst / checkpoint["state"])
-    records.write_json(dst / "meta.json", meta)
-    records.write_json(dst / "checkpoint.json", checkpoint)
+    ds, k = run["sample_m"], checkpoint["k"]
+    pending = {int(i) for i in checkpoint["pdr_start"]}
+    names = [f"snap_{m}mm.csv" for m in checkpoint["marks"]]
+    names += [f"pdr_{m}mm.csv" for m in checkpoint["marks"] if m > 0 and round(m / 1e3 / ds) not in pending]
+    frame = run.get("frame_every_m")
+    if frame:
+        n = int(round(frame / ds))
+        names += [f"frame_{int(round(i * ds * 1e3))}mm.csv" for i in range(0, k + 1, n)]
+    tmp = dst.parent / f".tmp-{dst.name}"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    try:
+        records.write_csv(tmp / "force.csv", recorders.FORCE_COLUMNS, checkpoint["rows"])
+        records.write_csv(tmp / "overlap.csv", guards.OVERLAP_COLUMNS, checkpoint.get("overlap_rows", []))
+        for name in [*names, checkpoint["state"]]:
+            shutil.copyfile(src / name, tmp / name)
+        records.write_json(tmp / "meta.json", meta)
+        records.write_json(tmp / "checkpoint.json", checkpoint)
+        if dst.exists():
+            shutil.rmtree(dst)
+        os.replace(tmp, dst)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def check_keep_at(cfg, keep_at_mm):
-    """Return the displacements (mm) whose checkpoints a fill of cfg is to keep (--keep-at), each a
-    checkpoint's: a multiple of run.checkpoint_every_m within the drag."""
+    """Return the displacements (mm) whose checkpoints a fill of cfg is to keep (--keep-at), each
+    one of its checkpoints' within the drag."""
     run = cfg["run"]
-    every, end = round(run["checkpoint_every_m"] * 1e3, 6), run["distance_m"] * 1e3
+    every = int(round(run["checkpoint_every_m"] / run["sample_m"])) * run["sample_m"] * 1e3
+    end = run["distance_m"] * 1e3
     for mm in keep_at_mm:
-        if not (0 < mm < end and abs(mm / every - round(mm / every)) < 1e-9):
+        if not (0 < mm < end and abs(mm / every - round(mm / every)) < 1e-6):
             raise v.InputError(f"--keep-at: {mm:g} mm is not a checkpoint of this fill (a multiple of "
                                f"{every:g} mm below {end:g} mm)")
     return tuple(round(mm) for mm in keep_at_mm)
@@ -312,14 +325,19 @@ class FillRun:
                      marks=self.marks, rows=self.rows, overlap_rows=self.overlap_rows, wall_s=wall,
                      pdr_start=self.pdr_start, start=list(self.start),
                      facets=self.facets, grain_ids=self.grain_ids, bed=self.bed, dt=O.dt)
+        self._keep(state)  # before checkpoint.json: a kill in between keeps, on resume, what is to be kept
         records.write_json(self.out / "checkpoint.json", state)
-        at_mm = round(self.k * self.cfg["run"]["sample_m"] * 1e3)
-        if at_mm in self.keep_at_mm:
-            copy_state(self.out, self.out / f"kept-{at_mm}mm", state, json.loads((self.out / "meta.json").read_text()))
         for p in self.out.glob("checkpoint-*.yade.gz"):
             if p.name != name:
                 p.unlink()
         scene.load(O, self.out / name)  # continue from the saved state, so a resumed run is bitwise the same
+
+    def _keep(self, state):
+        """Put this checkpoint's state in kept-<D>mm/ if D is one of keep_at_mm (and it is not there)."""
+        at_mm = round(self.k * self.cfg["run"]["sample_m"] * 1e3)
+        kept = self.out / f"kept-{at_mm}mm"
+        if at_mm in self.keep_at_mm and not (kept / "checkpoint.json").exists():
+            place_state(self.out, kept, state, json.loads((self.out / "meta.json").read_text()))
 
     def resume(self):
         """Restore the scene and the recorder state from the last checkpoint."""
@@ -333,6 +351,7 @@ class FillRun:
         self.wall_before = st["wall_s"]
         self.resumed_vy = st["vy"]
         self.log(f"resumed at {self.k * self.cfg['run']['sample_m'] * 1e3:.0f} mm from {st['state']}")
+        self._keep(st)  # a checkpoint to keep that was made before --keep-at named it
 
     # -- the drag ----------------------------------------------------------------------------
     def run(self, resume=False):

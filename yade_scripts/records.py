@@ -105,8 +105,9 @@ def fill_physics(parameters):
 
 def first_difference(a, b, path=""):
     """Return the dotted key of the first entry in which the nested dicts a and b differ, or None."""
+    missing = object()  # a key set to None differs from one that is absent
     for k in sorted(set(a) | set(b)):
-        x, y, here = a.get(k), b.get(k), f"{path}.{k}" if path else k
+        x, y, here = a.get(k, missing), b.get(k, missing), f"{path}.{k}" if path else k
         if isinstance(x, dict) and isinstance(y, dict):
             found = first_difference(x, y, here)
             if found:
