@@ -31,10 +31,10 @@ MATERIALS = [ROOT / "calibration/materials/corn-no-rolling.toml", ROOT / "calibr
 def oedometer(material, seed, folder):
     """Run the oedometer of the material file `material` at `seed` in `folder`, unless it holds a
     complete test of the same material; return its meta.json."""
-    want = records.fill_physics({"material": materials.load(material)})["material"]
+    want = materials.load(material)
     try:
         meta = records.read_meta(folder)
-        if records.fill_physics({"material": meta["material"]})["material"] == want and meta["seed"] == seed:
+        if meta["seed"] == seed and all(meta["material"][k] == want[k] for k in ("contact", "rolling", "particles")):
             return meta
     except records.IncompleteRecord:
         pass
