@@ -114,7 +114,7 @@ def main():
              for key, j in jobs.items()}
     todo = [key for key in jobs if not args.only or key[0] in args.only]
     failed = dict(zip(todo, engine.run([(_run, store[k], batch.fill_args(**jobs[k])) for k in todo], batch.where(args))))
-    rows = []
+    rows, window_speeds = [], {n: window_speed_mm_s(setting) for n, setting in cfg["setting"].items()}
     for (n, base, s), folder in store.items():
         note = failed.get((n, base, s), "")
         if complete(folder):
@@ -126,7 +126,7 @@ def main():
             continue  # not run (--only)
         setting = cfg["setting"][n]
         rows.append(dict(material=family[base], name=n, seed=s, **{k: setting.get(k) for k in SETTING_KEYS},
-                         window_speed_mm_s=window_speed_mm_s(setting), is_reference=n == cfg["reference"],
+                         window_speed_mm_s=window_speeds[n], is_reference=n == cfg["reference"],
                          is_default=n == cfg["default"], **result))
     for base in MATERIALS:
         if not any(r["is_reference"] and r["material"] == family[base] and not r["failure"] for r in rows):

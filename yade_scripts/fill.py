@@ -248,11 +248,16 @@ def place_state(src, dst, checkpoint, meta):
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+def checkpoint_samples(run):
+    """Return how many samples a fill of run settings `run` drags between checkpoints."""
+    return int(round(run["checkpoint_every_m"] / run["sample_m"]))
+
+
 def check_keep_at(cfg, keep_at_mm):
     """Return the displacements (mm) whose checkpoints a fill of cfg is to keep (--keep-at), each
     one of its checkpoints' within the drag."""
     run = cfg["run"]
-    every = int(round(run["checkpoint_every_m"] / run["sample_m"])) * run["sample_m"] * 1e3
+    every = checkpoint_samples(run) * run["sample_m"] * 1e3
     end = run["distance_m"] * 1e3
     for mm in keep_at_mm:
         if not (0 < mm < end and abs(mm / every - round(mm / every)) < 1e-6):
@@ -378,7 +383,7 @@ class FillRun:
         n_total = int(round((run["distance_m"] + run["pdr_step_m"]) / ds))
         steps = [max(1, int(round(ds / (speed_at(mo, k * ds) * O.dt)))) for k in range(n_total)]
         self.drag_steps = sum(steps)
-        every_snap, every_ckpt = int(round(run["snapshot_every_m"] / ds)), int(round(run["checkpoint_every_m"] / ds))
+        every_snap, every_ckpt = int(round(run["snapshot_every_m"] / ds)), checkpoint_samples(run)
         pdr_n = int(round(run["pdr_step_m"] / ds))
         every_guard = max(1, int(round(GUARD_EVERY_M / ds)))
         ke_limit = 1e3 * len(self.grain_ids) * packing.disc_mass(self.mat, packing.radius_range(self.mat)[1]) * \
