@@ -362,6 +362,8 @@ def _g(x, digits=3):
 
 def _ratio_text(r):
     """Return "x R (95 % LO-HI)" of a ratio table row, or its value alone if it has no interval."""
+    if not math.isfinite(r.ratio):
+        return "no ratio: 0 without rolling resistance"
     if not math.isfinite(r.ratio_lo):
         return f"x {r.ratio:.3f} (no interval: one seed on a side)"
     return f"x {r.ratio:.3f} (95 % {r.ratio_lo:.3f}{' to ' if r.ratio_lo < 0 else '-'}{r.ratio_hi:.3f})"

@@ -8,13 +8,16 @@ from scipy import stats
 
 def ratio_interval(a, b, confidence=0.95):
     """Return (mean(b) / mean(a), its standard error, half width of its confidence interval) for
-    independent samples a and b; the error and the half width are nan with fewer than 2 of each.
+    independent samples a and b; the error and the half width are nan with fewer than 2 of each,
+    and all three are nan where mean(a) is 0 (a zone absent from every fill of a: no ratio).
 
     Standard error to first order: the relative variances of the two means add. The half width is
     Student's t at the Welch-Satterthwaite degrees of freedom times the standard error: with 2
     seeds a side the scatter itself is barely known (about 2 degrees of freedom, t = 4.3), so 2
     standard errors would claim far more than the seeds show."""
     a, b = np.asarray(a, float), np.asarray(b, float)
+    if a.mean() == 0.0:
+        return math.nan, math.nan, math.nan
     ratio = float(b.mean() / a.mean())
     if min(len(a), len(b)) < 2:
         return ratio, math.nan, math.nan

@@ -114,6 +114,7 @@ def test_ratio_interval_widens_with_few_seeds():
     r, se, half = ratio_interval([9.0, 11.0, 10.0, 9.0, 11.0], [18.0, 22.0, 20.0, 18.0, 22.0])
     assert abs(half / se - 2.306004) < 1e-5  # t(0.975, 8)
     assert math.isnan(ratio_interval([10.0], [20.0])[2])
+    assert all(math.isnan(x) for x in ratio_interval([0.0, 0.0], [1.0, 2.0]))  # a zone absent without rolling
 
 
 def test_paired_ratio_interval_cancels_what_pairs_share():
