@@ -142,6 +142,8 @@ def command_line(args):
     parts += ["--keep-at", *(f"{mm:g}" for mm in args.keep_at)] if args.keep_at else []
     for flag, path in (("--in-bed", args.in_bed), ("--speed-accuracy", args.speed_accuracy)):
         parts += [] if path is None else [flag, _portable(path, Path(path).name)]
+    if Path(args.runs).resolve() != batch.FILLS.resolve():  # the store the fills resume from
+        parts += ["--runs", _portable(args.runs, "RUNS")]
     return " ".join(parts + ["--out", _portable(args.out, "DIR")])
 
 

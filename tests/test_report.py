@@ -146,7 +146,7 @@ def test_the_study_folder_holds_what_the_report_reads(store, study):
         [(f, s, f"fills/{f}-s{s}") for s in (1, 2) for f in report.FAMILIES]
     assert listing["in_bed"] == "in_bed.csv" and (study / "in_bed.csv").is_file()
     assert listing["command"] == "/usr/bin/python3 studies/rolling_study.py --preset default --seeds 1 2 --in-bed " \
-        "in_bed.csv --out DIR"  # the in-bed table and the folder outside the project by name
+        "in_bed.csv --runs RUNS --out DIR"  # the in-bed table, the fills' store and the folder outside the project by name
     assert listing["git_revision"] and re.match(r"\d{4}-\d\d-\d\d$", listing["date"])
     assert json.loads((study / "seeds.json").read_text())["draft_ratio_rolling_to_no_rolling"] == 0.75
     fill = study / "fills" / "rolling-s2"
