@@ -8,7 +8,8 @@ Writes one batch table per script in yade-batch's format (GrainLearning style: o
 option, strings quoted, one result folder per line) to <out>/<script>.table, runs its lines as
 single-thread tasks of the engine (studies/batch_table.py: on this machine's cores with no
 network listener, or on a running Dask scheduler or Slurm jobs; logs <out>/<line's description>.log), and
-summarises each case in <out>/<--summary>: the peak, residual and dilatancy angles of the mean
+summarises each case in <out>/<--summary> (one row per case, named by the material's name and
+the normal stress, so that a report can match it to a family): the peak, residual and dilatancy angles of the mean
 curve of all its seeds, the mean and spread of the peak that the calibration reads (the mean
 curve of 2 seeds) over disjoint seed pairs, and for boxes whose records have them the peak and
 residual angles of the stresses across the shear plane. Lines whose record is complete are not
@@ -26,7 +27,7 @@ import numpy as np
 HERE = Path(__file__ if __file__.endswith(".py") else sys.argv[0]).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 from studies import batch_table, engine  # noqa: E402
-from yade_scripts import records, validate  # noqa: E402
+from yade_scripts import materials, records, validate  # noqa: E402
 from yade_scripts.apparatus import cell_features, read_cell_curve, read_shear_curve, shear_features  # noqa: E402
 
 CASES = {"box400_rate20": ("direct_shear", dict(box_length=400, box_height=200, rate=20)),
@@ -82,6 +83,7 @@ def main(argv=None):
         validate.choice("--cases", c, tuple(CASES))
     validate.number("--normal-stress", args.normal_stress, lo=50, hi=1e6)
     mat = Path(args.material).resolve()
+    material = materials.load(mat)
     out = Path(args.out or HERE / "runs" / "independence" / mat.stem).resolve()
     out.mkdir(parents=True, exist_ok=True)
     cases = {c: CASES[c] for c in args.cases}
@@ -103,16 +105,19 @@ def main(argv=None):
         rate = f"{opts['rate']} mm/s" if script == "direct_shear" else f"{opts['rate']} 1/s"
         planes = [read_shear_curve(out / f"{name}_seed{s}", plane=True) for s in args.seeds] if script == "direct_shear" else [None]
         fp = sc["features"](planes) if all(c is not None for c in planes) else dict(peak_ratio=math.nan, residual_ratio=math.nan)
-        rows.append([name, size, rate, len(args.seeds), round(deg(f["peak_ratio"]), 2),
-                     round(deg(f["residual_ratio"]), 2), round(f["dilatancy_deg"], 2), len(pairs),
-                     round(float(pairs.mean()), 2), round(float(pairs.std(ddof=1)), 2) if len(pairs) > 1 else math.nan,
-                     round(deg(fp["peak_ratio"]), 2), round(deg(fp["residual_ratio"]), 2)])
-        print(f"{name}: {len(args.seeds)}-seed mean curve: peak {rows[-1][4]:.1f} deg, residual {rows[-1][5]:.1f} deg, "
-              f"psi {rows[-1][6]:.1f} deg; 2-seed peaks {rows[-1][8]:.1f} +- {rows[-1][9]:.1f} deg ({len(pairs)} pairs, "
+        row = dict(case=name, material=material["name"], normal_stress_Pa=args.normal_stress, size=size, rate=rate,
+                   seeds=len(args.seeds), phi_peak_deg=round(deg(f["peak_ratio"]), 2),
+                   phi_residual_deg=round(deg(f["residual_ratio"]), 2), psi_deg=round(f["dilatancy_deg"], 2),
+                   seed_pairs=len(pairs), phi_peak_pairs_mean_deg=round(float(pairs.mean()), 2),
+                   phi_peak_pairs_sd_deg=round(float(pairs.std(ddof=1)), 2) if len(pairs) > 1 else math.nan,
+                   phi_peak_plane_deg=round(deg(fp["peak_ratio"]), 2),
+                   phi_residual_plane_deg=round(deg(fp["residual_ratio"]), 2))
+        rows.append(row)
+        print(f"{name}: {len(args.seeds)}-seed mean curve: peak {row['phi_peak_deg']:.1f} deg, residual "
+              f"{row['phi_residual_deg']:.1f} deg, psi {row['psi_deg']:.1f} deg; 2-seed peaks "
+              f"{row['phi_peak_pairs_mean_deg']:.1f} +- {row['phi_peak_pairs_sd_deg']:.1f} deg ({len(pairs)} pairs, "
               f"{args.normal_stress:.0f} Pa)")
-    records.write_csv(out / args.summary, ["case", "size", "rate", "seeds", "phi_peak_deg", "phi_residual_deg",
-                                           "psi_deg", "seed_pairs", "phi_peak_pairs_mean_deg",
-                                           "phi_peak_pairs_sd_deg", "phi_peak_plane_deg", "phi_residual_plane_deg"], rows)
+    records.write_csv(out / args.summary, list(rows[0]), [list(r.values()) for r in rows])
     return 0
 
 

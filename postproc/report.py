@@ -3,7 +3,7 @@
   /usr/bin/python3 postproc/report.py STUDY_DIR
 
 STUDY_DIR is what studies/rolling_study.py writes: study.json (the command, the git revision, the
-date, the fills by relative path, optionally an in-bed table and a speed-accuracy chart) and
+date, the fills by relative path, optionally an in-bed table, a box table and a speed-accuracy chart) and
 fills/<family>-s<seed>/, each fill's meta.json and the tables this report reads (needed_tables),
 plain or gzip-compressed. The report goes to STUDY_DIR/report/ (report.md, its figures, the tables
 fills.csv and ratios.csv), linked by relative paths; every number in it is computed here from
@@ -140,7 +140,7 @@ def read_study(folder):
         if not fills[family]:
             raise InputError(f"study.json fills: no {family} fill (the report compares {FAMILIES[1]} with "
                              f"{FAMILIES[0]})")
-    for key in ("in_bed", "speed_accuracy"):
+    for key in ("in_bed", "box", "speed_accuracy"):
         if study.get(key) is not None:
             _relative(folder, f"study.json {key}", study[key])
     return study, {f: sorted(fills[f].items()) for f in FAMILIES}
@@ -382,6 +382,41 @@ def _md_table(header, rows):
         ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
 
 
+def _study_table(study_dir, study, key, columns, writer):
+    """Return (the table study.json names under `key`, its path), refusing one without `columns`."""
+    path = Path(study_dir) / study[key]
+    table = pd.read_csv(path)
+    for col in columns:
+        if col not in table:
+            raise InputError(f"study.json {key}: {study[key]} has no column {col} ({writer}'s table)")
+    return table, path
+
+
+def box_lines(mats, cal, study_dir, study):
+    """Return the report's lines on each family's angle in the rained split box (the table study.json
+    names under `box`, calibration/independence.py's summary), against the calibration's cell."""
+    if study.get("box") is None:
+        return ["The study names no direct shear box table: the rained box's angle is not part of this report.", ""]
+    box, path = _study_table(study_dir, study, "box", ("material", "phi_peak_deg"), "calibration/independence.py")
+    rows = []
+    for f in FAMILIES:
+        sel = box[box.material == mats[f]["name"]]
+        cell = cal[f].get("achieved", {}).get("phi_deg", math.nan)
+        if sel.empty:
+            rows.append([f, f"no row of `{mats[f]['name']}`", "-", "-", "-", "-", _g(cell, 3)])
+        for r in sel.itertuples():
+            rows.append([f, f"{getattr(r, 'size', '-')}, {getattr(r, 'rate', '-')}, "
+                            f"{_g(getattr(r, 'normal_stress_Pa', math.nan), 4)} Pa", _g(getattr(r, "seeds", math.nan), 3),
+                         _g(r.phi_peak_deg, 3), _g(getattr(r, "phi_peak_plane_deg", math.nan), 3),
+                         _g(getattr(r, "psi_deg", math.nan), 2),
+                         f"{_g(cell, 3)} ({r.phi_peak_deg - cell:+.1f})"])
+    rel = os.path.relpath(path, Path(study_dir) / "report")
+    return [f"The rained split box ([{Path(rel).name}]({rel}), calibration/independence.py: the peak of the seeds' "
+            "mean curve; rows matched by material name):", "",
+            *_md_table(["family", "box", "seeds", "box phi, peak (deg)", "across the shear plane (deg)", "psi (deg)",
+                        "cell phi (box - cell)"], rows), ""]
+
+
 def calibration_section(metas, study_dir, study):
     """Return the report's lines on the calibration of both families (the fills' [calibration]
     tables and contact laws) and, if study.json names one, the in-bed table's angles."""
@@ -408,15 +443,11 @@ def calibration_section(metas, study_dir, study):
                                                      for name, get in contact])
     lines += [""] + [f"- {f} (`{mats[f]['name']}`): {cal[f].get('status', 'no status recorded')}; calibrated "
                      f"{cal[f].get('date', '?')} at {cal[f].get('git_revision', '?')}." for f in FAMILIES]
-    lines += ["- The rained 400 mm box's angle is not in the fills' records; the table holds the cell's.", ""]
+    lines += [""] + box_lines(mats, cal, study_dir, study)
     if study.get("in_bed") is None:
         lines += ["The study names no in-bed table: the bed's own angle is not part of this report.", ""]
         return lines
-    path = Path(study_dir) / study["in_bed"]
-    bed = pd.read_csv(path)
-    for col in ("material", "phi_deg"):
-        if col not in bed:
-            raise InputError(f"study.json in_bed: {study['in_bed']} has no column {col} (postproc/in_bed.py's table)")
+    bed, path = _study_table(study_dir, study, "in_bed", ("material", "phi_deg"), "postproc/in_bed.py")
     rows = []
     for f in FAMILIES:
         sel = bed[bed.material == mats[f]["name"]]

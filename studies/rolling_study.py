@@ -2,7 +2,8 @@
 records in the study's folder, the scatter over seeds and the report (postproc/report.py).
 
   /usr/bin/python3 studies/rolling_study.py [--preset default] [--out runs/rolling-study] [--seeds 1 2 3]
-                                            [--speed MM_S] [--in-bed CSV] [--speed-accuracy PNG] [--keep-at MM]
+                                            [--speed MM_S] [--in-bed CSV] [--box CSV] [--speed-accuracy PNG]
+                                            [--keep-at MM]
                                             [--runs runs/fills]
 
 Each seed makes its own bed for each material. The fills run as concurrent single-thread
@@ -10,8 +11,8 @@ processes; a fill whose record is complete is reused and an interrupted one is r
 checkpoint, so the study can be killed and started again; the fills live in --runs, shared with
 the domain study (its default fills are this study's no-rolling ones). After them the study
 folder gets what the report reads of each fill, <out>/fills/<family>-s<seed>/ (meta.json and
-gzip-compressed tables: postproc/report.needed_tables), copies of the in-bed table and the
-speed-accuracy chart if given, and <out>/study.json (the command, the git revision, the date, the
+gzip-compressed tables: postproc/report.needed_tables), copies of the in-bed table, the
+direct shear box table and the speed-accuracy chart if given, and <out>/study.json (the command, the git revision, the date, the
 fills by relative path), so that `postproc/report.py <out>` rebuilds <out>/report/ from the folder
 alone. <out>/seeds.csv holds every seed's draft over the last quarter of the drag and, at the end,
 its fill, shear-band angle, upheave above the tooth and PDR zone areas; <out>/seeds.json the seed
@@ -134,13 +135,20 @@ def _portable(path, elsewhere):
         return elsewhere
 
 
+EXTRAS = (("in_bed", "--in-bed", ("material", "phi_deg"), "postproc/in_bed.py --csv"),
+          ("box", "--box", ("material", "phi_peak_deg"), "calibration/independence.py --summary"),
+          ("speed_accuracy", "--speed-accuracy", (), None))
+"""(study.json key, option, the columns a table must have, what writes it) of the files a study copies"""
+
+
 def command_line(args):
     """Return the study's command, with the project's paths relative to its root and the folder outside it as DIR."""
     parts = ["/usr/bin/python3", "studies/rolling_study.py", "--preset", args.preset, "--seeds", *map(str, args.seeds)]
     for flag, val in (("--speed", args.speed), ("--dt-safety", args.dt_safety), ("--body-order", args.body_order)):
         parts += [] if val is None else [flag, f"{val:g}" if isinstance(val, float) else str(val)]
     parts += ["--keep-at", *(f"{mm:g}" for mm in args.keep_at)] if args.keep_at else []
-    for flag, path in (("--in-bed", args.in_bed), ("--speed-accuracy", args.speed_accuracy)):
+    for key, flag, *_ in EXTRAS:
+        path = getattr(args, key)
         parts += [] if path is None else [flag, _portable(path, Path(path).name)]
     if Path(args.runs).resolve() != batch.FILLS.resolve():  # the store the fills resume from
         parts += ["--runs", _portable(args.runs, "RUNS")]
@@ -148,26 +156,25 @@ def command_line(args):
 
 
 def check_extras(args):
-    """Return {study.json key: file} of --in-bed and --speed-accuracy, refusing a missing file or
-    an in-bed table without postproc/in_bed.py's material and phi_deg columns."""
+    """Return {study.json key: file} of the files named by EXTRAS' options, refusing a missing file,
+    a table without its columns, or two files of one name."""
     extras = {}
-    for key, flag, path in (("in_bed", "--in-bed", args.in_bed), ("speed_accuracy", "--speed-accuracy",
-                                                                  args.speed_accuracy)):
+    for key, flag, columns, writer in EXTRAS:
+        path = getattr(args, key)
         if path is None:
             continue
         if not Path(path).is_file():
             raise InputError(f"{flag}: {path!r} is not a file")
-        extras[key] = Path(path)
-    if "in_bed" in extras:
-        header = extras["in_bed"].read_text().partition("\n")[0].split(",")
-        missing = [c for c in ("material", "phi_deg") if c not in header]
+        header = Path(path).read_text().partition("\n")[0].split(",") if columns else []
+        missing = [c for c in columns if c not in header]
         if missing:
-            raise InputError(f"--in-bed: {args.in_bed} has no column {missing[0]} (postproc/in_bed.py --csv "
-                             "writes one)")
+            raise InputError(f"{flag}: {path} has no column {missing[0]} ({writer} writes one)")
+        extras[key] = Path(path)
     names = [p.name for p in extras.values()]
     if len(set(names)) < len(names) or set(names) & {"study.json", "seeds.csv", "seeds.json"}:
-        raise InputError(f"--in-bed and --speed-accuracy: {', '.join(names)}: they are copied into --out, so give "
-                         "files of different names, none of study.json, seeds.csv or seeds.json")
+        raise InputError(f"{', '.join(flag for key, flag, *_ in EXTRAS if key in extras)}: {', '.join(names)}: they "
+                         "are copied into --out, so give files of different names, none of study.json, seeds.csv or "
+                         "seeds.json")
     return extras
 
 
@@ -178,6 +185,8 @@ def main():
     ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the preset's)")
     ap.add_argument("--out", default=str(ROOT / "runs" / "rolling-study"), help="the study's folder")
     ap.add_argument("--in-bed", metavar="CSV", help="an in-bed angle table (postproc/in_bed.py --csv) for the report")
+    ap.add_argument("--box", metavar="CSV", help="a direct shear box table (calibration/independence.py's summary) "
+                    "for the report")
     ap.add_argument("--speed-accuracy", metavar="PNG", help="the speed-accuracy chart for the report")
     ap.add_argument("--keep-at", type=float, nargs="+", metavar="MM", default=[],
                     help="keep each fill's checkpoints at these displacements (studies/fill.py --keep-at)")

@@ -95,13 +95,22 @@ def in_bed_table(path):
     return path
 
 
+def box_table(path):
+    pd.DataFrame(dict(case="box400_rate20", material=["corn-no-rolling", "corn-rolling"], normal_stress_Pa=2000.0,
+                      size="400 x 200 mm box", rate="20 mm/s", seeds=4, phi_peak_deg=[24.5, 33.5], psi_deg=[0.5, 1.5],
+                      phi_peak_plane_deg=[23.0, 32.0])).to_csv(path, index=False)
+    return path
+
+
 @pytest.fixture(scope="module")
 def study(store, tmp_path_factory):
     """The study folder studies/rolling_study.py writes from the store (its fills complete), with the
     report; the report is then rebuilt from the folder alone by postproc/report.py."""
     out = tmp_path_factory.mktemp("study") / "rolling"
     bed = in_bed_table(tmp_path_factory.mktemp("bed") / "in_bed.csv")
+    box = box_table(tmp_path_factory.mktemp("box") / "box400.csv")
     res = subprocess.run([PY, str(ROOT / "studies/rolling_study.py"), "--seeds", "1", "2", "--in-bed", str(bed),
+                          "--box", str(box),
                           "--out", str(out), "--runs", str(next(iter(store.values())).parent)],
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr[-2000:]
@@ -145,8 +154,10 @@ def test_the_study_folder_holds_what_the_report_reads(store, study):
     assert [(f["material"], f["seed"], f["path"]) for f in listing["fills"]] == \
         [(f, s, f"fills/{f}-s{s}") for s in (1, 2) for f in report.FAMILIES]
     assert listing["in_bed"] == "in_bed.csv" and (study / "in_bed.csv").is_file()
+    assert listing["box"] == "box400.csv" and (study / "box400.csv").is_file()
     assert listing["command"] == "/usr/bin/python3 studies/rolling_study.py --preset default --seeds 1 2 --in-bed " \
-        "in_bed.csv --runs RUNS --out DIR"  # the in-bed table, the fills' store and the folder outside the project by name
+        "in_bed.csv --box box400.csv --runs RUNS --out DIR"  # the tables, the fills' store and the folder outside the
+    # project by name
     assert listing["git_revision"] and re.match(r"\d{4}-\d\d-\d\d$", listing["date"])
     assert json.loads((study / "seeds.json").read_text())["draft_ratio_rolling_to_no_rolling"] == 0.75
     fill = study / "fills" / "rolling-s2"
@@ -195,6 +206,9 @@ def test_the_report_holds_the_known_answers(study):
     cell = rolling_study.records.read_meta(study / "fills" / "rolling-s1")["parameters"]["material"]
     assert f"| rolling | r | 26.6 | 29.4 | 10 | {cell['calibration']['achieved']['phi_deg']:.3g} " \
            f"({26.6 - cell['calibration']['achieved']['phi_deg']:+.1f}) |" in text
+    assert f"| rolling | 400 x 200 mm box, 20 mm/s, 2000 Pa | 4 | 33.5 | 32 | 1.5 | " \
+           f"{cell['calibration']['achieved']['phi_deg']:.3g} ({33.5 - cell['calibration']['achieved']['phi_deg']:+.1f}) |" \
+           in text
     reference = text.split("## Against the reference study")[1].split("##")[0]
     row = next(line for line in reference.splitlines() if "dead-load band" in line)
     parts = [p.strip(" |") for cell in row.split(" | ") for p in cell.split("; ")]
@@ -250,6 +264,9 @@ def test_bad_study_folders_are_refused_in_one_line_and_nothing_is_written(study,
     bad = copy_study(study, tmp_path / "missing-in-bed")
     (bad / "in_bed.csv").unlink()
     refused(bad, "study.json in_bed: in_bed.csv is not in the study folder")
+    bad = copy_study(study, tmp_path / "box-without-angles")
+    pd.read_csv(bad / "box400.csv").drop(columns="phi_peak_deg").to_csv(bad / "box400.csv", index=False)
+    refused(bad, "study.json box: box400.csv has no column phi_peak_deg (calibration/independence.py's table)")
 
 
 def test_a_study_with_an_incomplete_fill_writes_nothing(store, tmp_path):
@@ -272,4 +289,11 @@ def test_the_study_refuses_a_missing_in_bed_table_before_any_fill(tmp_path):
     res = subprocess.run([PY, str(ROOT / "studies/rolling_study.py"), "--in-bed", str(tmp_path / "none.csv"), "--out",
                           str(out), "--runs", str(runs)], capture_output=True, text=True, timeout=120)
     assert res.returncode == 2 and res.stderr.startswith("error: --in-bed: ") and len(res.stderr.splitlines()) == 1
+    assert not out.exists() and not runs.exists()
+    box = tmp_path / "box.csv"
+    box.write_text("case,material\nbox400_rate20,corn-rolling\n")
+    res = subprocess.run([PY, str(ROOT / "studies/rolling_study.py"), "--box", str(box), "--out", str(out), "--runs",
+                          str(runs)], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2 and res.stderr.splitlines() == [
+        f"error: --box: {box} has no column phi_peak_deg (calibration/independence.py --summary writes one)"]
     assert not out.exists() and not runs.exists()
