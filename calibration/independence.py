@@ -67,6 +67,13 @@ def run_batch(out, script, lines, where=engine.Where()):
                                f"exit {failed[0]['exit']}, log {failed[0]['log']})")
 
 
+def _named(path):
+    """Return `path` relative to the working directory, where the table's lines run, if it lies
+    under it (so that a table and its records name no machine's folders), else absolute."""
+    path = Path(path).resolve()
+    return path.relative_to(Path.cwd()) if path.is_relative_to(Path.cwd()) else path
+
+
 def main(argv=None):
     ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--material", required=True, help="material TOML")
@@ -82,9 +89,9 @@ def main(argv=None):
     for c in args.cases:
         validate.choice("--cases", c, tuple(CASES))
     validate.number("--normal-stress", args.normal_stress, lo=50, hi=1e6)
-    mat = Path(args.material).resolve()
+    mat = _named(args.material)
     material = materials.load(mat)
-    out = Path(args.out or HERE / "runs" / "independence" / mat.stem).resolve()
+    out = _named(args.out or HERE / "runs" / "independence" / mat.stem)
     out.mkdir(parents=True, exist_ok=True)
     cases = {c: CASES[c] for c in args.cases}
     for script, sc in SCRIPTS.items():

@@ -90,8 +90,9 @@ def store(tmp_path_factory):
 
 
 def in_bed_table(path):
-    pd.DataFrame(dict(record=["nr", "r"], material=["corn-no-rolling", "corn-rolling"], phi_deg=[18.3, 26.6],
-                      phi_mobilised_wall_friction_deg=[22.4, 29.4], speed_mm_s=10.0)).to_csv(path, index=False)
+    pd.DataFrame(dict(record=["nr", "r", "r-damped"], material=["corn-no-rolling", "corn-rolling", "corn-rolling"],
+                      damping=[0.0, 0.0, 0.1], phi_deg=[18.3, 26.6, 29.0], phi_mobilised_wall_friction_deg=[22.4, 29.4, 31.5],
+                      speed_mm_s=10.0)).to_csv(path, index=False)
     return path
 
 
@@ -206,6 +207,7 @@ def test_the_report_holds_the_known_answers(study):
     cell = rolling_study.records.read_meta(study / "fills" / "rolling-s1")["parameters"]["material"]
     assert f"| rolling | r | 26.6 | 29.4 | 10 | {cell['calibration']['achieved']['phi_deg']:.3g} " \
            f"({26.6 - cell['calibration']['achieved']['phi_deg']:+.1f}) |" in text
+    assert "| r-damped |" not in text  # the fills run without Cundall damping: that push is not their bed
     assert f"| rolling | 400 x 200 mm box, 20 mm/s, 2000 Pa | 4 | 33.5 | 32 | 1.5 | " \
            f"{cell['calibration']['achieved']['phi_deg']:.3g} ({33.5 - cell['calibration']['achieved']['phi_deg']:+.1f}) |" \
            in text
