@@ -456,18 +456,20 @@ def calibration_section(metas, study_dir, study):
         cell = cal[f].get("achieved", {}).get("phi_deg", math.nan)
         if sel.empty:
             rows.append([f, f"no row of `{mats[f]['name']}` at Cundall damping {_g(mats[f]['contact']['damping'], 3)}",
-                         "-", "-", "-", _g(cell, 3)])
+                         "-", "-", "-", "-", _g(cell, 3)])
         for r in sel.itertuples():
+            diff = f" ({r.phi_deg - cell:+.1f})" if math.isfinite(r.phi_deg - cell) else ""
             rows.append([f, r.record if "record" in bed else "-", _g(r.phi_deg, 3),
                          _g(getattr(r, "phi_mobilised_wall_friction_deg", math.nan), 3),
-                         _g(getattr(r, "speed_mm_s", math.nan), 3), f"{_g(cell, 3)} ({r.phi_deg - cell:+.1f})"])
+                         _g(getattr(r, "phi_flat_mobilised_deg", math.nan), 3),
+                         _g(getattr(r, "speed_mm_s", math.nan), 3), f"{_g(cell, 3)}{diff}"])
     rel = os.path.relpath(path, Path(study_dir) / "report")
     lines += [f"The in-bed angle ([{Path(rel).name}]({rel}), postproc/in_bed.py's passive wall read through "
               "Lancellotta's solution; rows matched by material name and, where the table has it, Cundall "
               "damping):", "",
-              *_md_table(["family", "record", "in-bed phi, steel friction (deg)",
-                          "in-bed phi, mobilised wall friction (deg)", "wall speed (mm/s)",
-                          "cell phi (in-bed - cell)"], rows), ""]
+              *_md_table(["family", "record", "in-bed phi at the onset, steel friction (deg)",
+                          "at the onset, mobilised wall friction (deg)", "flat surface, mobilised wall friction (deg)",
+                          "wall speed (mm/s)", "cell phi (onset, steel friction - cell)"], rows), ""]
     return lines
 
 

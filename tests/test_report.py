@@ -91,7 +91,8 @@ def store(tmp_path_factory):
 
 def in_bed_table(path):
     pd.DataFrame(dict(record=["nr", "r", "r-damped"], material=["corn-no-rolling", "corn-rolling", "corn-rolling"],
-                      damping=[0.0, 0.0, 0.1], phi_deg=[18.3, 26.6, 29.0], phi_mobilised_wall_friction_deg=[22.4, 29.4, 31.5],
+                      damping=[0.0, 0.0, 0.1], phi_deg=[math.nan, 26.6, 29.0],
+                      phi_mobilised_wall_friction_deg=[22.4, 29.4, 31.5], phi_flat_mobilised_deg=[13.7, 28.9, 32.5],
                       speed_mm_s=10.0)).to_csv(path, index=False)
     return path
 
@@ -205,9 +206,11 @@ def test_the_report_holds_the_known_answers(study):
             "against 42.0 N without, x 0.750 (95 % 0.533-0.967)") in answer  # 0.75 +- 4.303 x 0.0505
     assert "fills the bucket with x 0.750" in answer and "heaves the surface above the tooth x 2.000" in answer
     cell = rolling_study.records.read_meta(study / "fills" / "rolling-s1")["parameters"]["material"]
-    assert f"| rolling | r | 26.6 | 29.4 | 10 | {cell['calibration']['achieved']['phi_deg']:.3g} " \
+    assert f"| rolling | r | 26.6 | 29.4 | 28.9 | 10 | {cell['calibration']['achieved']['phi_deg']:.3g} " \
            f"({26.6 - cell['calibration']['achieved']['phi_deg']:+.1f}) |" in text
     assert "| r-damped |" not in text  # the fills run without Cundall damping: that push is not their bed
+    nr = rolling_study.records.read_meta(study / "fills" / "no-rolling-s1")["parameters"]["material"]
+    assert f"| no-rolling | nr | n/a | 22.4 | 13.7 | 10 | {nr['calibration']['achieved']['phi_deg']:.3g} |" in text
     assert f"| rolling | 400 x 200 mm box, 20 mm/s, 2000 Pa | 4 | 33.5 | 32 | 1.5 | " \
            f"{cell['calibration']['achieved']['phi_deg']:.3g} ({33.5 - cell['calibration']['achieved']['phi_deg']:+.1f}) |" \
            in text
