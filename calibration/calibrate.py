@@ -13,7 +13,7 @@ the dilatancy angle 2 deg. Each trial (a friction, and a rolling coefficient) is
     1 % and 3 % (at most 4 rounds of runs); the oedometer sample's own density is reported;
   - the shear tests (1, 2, 4 kPa, 2 seeds each) on that material: by default the periodic
     simple shear cell without walls (calibration/simple_shear.py), or with --shear-test box the
-    400 mm split box, whose walls add 3-7 deg to these discs and whose angle falls with its size.
+    400 mm split box, which reads 6-7 deg above the cell for these discs and whose angle falls with its size.
 The trials are chosen by scipy: no rolling, particle friction by root_scalar (brentq on
 [0.1, 1.0], after a first trial at the upper bound: if that is too weak, it is the answer) until
 |phi - 26| < 0.5 deg; rolling, friction and rolling coefficient by
@@ -74,7 +74,7 @@ SHEAR_TESTS = {
     "cell": dict(script="simple_shear.py", prefix="cell", quick=["--cell", "12", "--max-strain", "0.3"],
                  read=read_cell_curve, features=lambda curves, meta: cell_features(curves, meta["max_strain"]),
                  name="simple shear, 30-diameter periodic cell (no walls)")}
-"""--shear-test: the split box (the lab's test, but its walls add 3-7 deg to discs:
+"""--shear-test: the split box (the lab's test, but it reads 6-7 deg above the cell for discs:
 docs/calibration.md, "Box against cell") or the periodic simple shear cell (no walls)."""
 
 CODE_HASH = hashlib.sha256(b"".join(

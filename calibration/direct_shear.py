@@ -14,10 +14,10 @@ on the shear plane is the platen's. The lower half moves at 20 mm/s (inertial nu
 nominal area L x t; their ratio, which sets the friction angle, does not depend on the area.
 Writes shear.csv and meta.json (peak, residual, dilatancy angle).
 The calibrated materials' angles come from the periodic cell (simple_shear.py, no walls;
-calibrate.py --shear-test cell, the default); this box reads them higher (the calibrated rolling
-material at 2 kPa: 34.3 against 25.8 deg), from its forced shear plane and rained fabric and, in
-smaller boxes, its walls (docs/calibration.md, "Box against cell"); --shear-test box calibrates
-in this box.
+calibrate.py --shear-test cell, the default); this box reads them higher (both calibrated
+materials at 2 kPa: 33.4 against 26.1 deg with rolling resistance, 23.8 against 18.1 without),
+from its forced horizontal shear plane and, in smaller boxes, its walls (docs/calibration.md,
+"Box against cell"); --shear-test box calibrates in this box.
 """
 import math
 import os

@@ -8,8 +8,9 @@ Writes one batch table per script in yade-batch's format (GrainLearning style: o
 option, strings quoted, one result folder per line) to <out>/<script>.table, runs its lines as
 single-thread tasks of the engine (studies/batch_table.py: on this machine's cores with no
 network listener, or on a running Dask scheduler or Slurm jobs; logs <out>/<line's description>.log), and
-summarises each case in <out>/<--summary> (one row per case, named by the material's name and
-the normal stress, so that a report can match it to a family): the peak, residual and dilatancy angles of the mean
+summarises each case in <out>/<--summary> (one row per case, naming the test script, the
+material's name and dissipation and the normal stress, so that a report can match it to a
+family): the peak, residual and dilatancy angles of the mean
 curve of all its seeds, the mean and spread of the peak that the calibration reads (the mean
 curve of 2 seeds) over disjoint seed pairs, and for boxes whose records have them the peak and
 residual angles of the stresses across the shear plane. Lines whose record is complete are not
@@ -112,7 +113,9 @@ def main(argv=None):
         rate = f"{opts['rate']} mm/s" if script == "direct_shear" else f"{opts['rate']} 1/s"
         planes = [read_shear_curve(out / f"{name}_seed{s}", plane=True) for s in args.seeds] if script == "direct_shear" else [None]
         fp = sc["features"](planes) if all(c is not None for c in planes) else dict(peak_ratio=math.nan, residual_ratio=math.nan)
-        row = dict(case=name, material=material["name"], normal_stress_Pa=args.normal_stress, size=size, rate=rate,
+        row = dict(case=name, script=script, material=material["name"], damping=material["contact"]["damping"],
+                   restitution=material["contact"].get("restitution", math.nan),
+                   normal_stress_Pa=args.normal_stress, size=size, rate=rate,
                    seeds=len(args.seeds), phi_peak_deg=round(deg(f["peak_ratio"]), 2),
                    phi_residual_deg=round(deg(f["residual_ratio"]), 2), psi_deg=round(f["dilatancy_deg"], 2),
                    seed_pairs=len(pairs), phi_peak_pairs_mean_deg=round(float(pairs.mean()), 2),

@@ -360,6 +360,11 @@ def _g(x, digits=3):
     return "n/a" if x is None or not math.isfinite(x) else f"{x:.{digits}g}"
 
 
+def _deg(x):
+    """Return an angle to 0.1 deg, or n/a."""
+    return "n/a" if x is None or not math.isfinite(x) else f"{x:.1f}"
+
+
 def _ratio_text(r):
     """Return "x R (95 % LO-HI)" of a ratio table row, or its value alone if it has no interval."""
     if not math.isfinite(r.ratio):
@@ -382,14 +387,36 @@ def _md_table(header, rows):
         ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
 
 
-def _study_table(study_dir, study, key, columns, writer):
-    """Return (the table study.json names under `key`, its path), refusing one without `columns`."""
+TABLES = {"in_bed": (("material", "phi_deg"), "postproc/in_bed.py --csv"),
+          "box": (("material", "script", "phi_peak_deg"), "calibration/independence.py --summary")}
+"""study.json key -> (the columns the report reads the table by, what writes it) of the strength tables a study copies"""
+
+
+def _study_table(study_dir, study, key):
+    """Return (the table study.json names under `key`, its path), refusing one without TABLES' columns."""
+    columns, writer = TABLES[key]
     path = Path(study_dir) / study[key]
     table = pd.read_csv(path)
     for col in columns:
         if col not in table:
-            raise InputError(f"study.json {key}: {study[key]} has no column {col} ({writer}'s table)")
+            raise InputError(f"study.json {key}: {study[key]} has no column {col} ({writer} writes one)")
     return table, path
+
+
+def rows_of(table, mat):
+    """Return the rows of a strength table that test the material `mat`: its name and, where the
+    table has the columns, its Cundall damping and dashpot restitution (the same material under
+    another dissipation model is not the fills')."""
+    sel = table[table.material == mat["name"]]
+    for col in ("damping", "restitution"):
+        if col in table:
+            sel = sel[np.isclose(sel[col].astype(float), float(mat["contact"].get(col, math.nan)), equal_nan=True)]
+    return sel
+
+
+def _minus(a, b):
+    """Return ' (a - b)' to one decimal, or '' if either is not a number."""
+    return f" ({a - b:+.1f})" if math.isfinite(a - b) else ""
 
 
 def box_lines(mats, cal, study_dir, study):
@@ -397,29 +424,30 @@ def box_lines(mats, cal, study_dir, study):
     names under `box`, calibration/independence.py's summary), against the calibration's cell."""
     if study.get("box") is None:
         return ["The study names no direct shear box table: the rained box's angle is not part of this report.", ""]
-    box, path = _study_table(study_dir, study, "box", ("material", "phi_peak_deg"), "calibration/independence.py")
+    box, path = _study_table(study_dir, study, "box")
+    box = box[box.script == "direct_shear"]  # the summary's periodic cells are the calibration's test, not a box
     rows = []
     for f in FAMILIES:
-        sel = box[box.material == mats[f]["name"]]
+        sel = rows_of(box, mats[f])
         cell = cal[f].get("achieved", {}).get("phi_deg", math.nan)
         if sel.empty:
-            rows.append([f, f"no row of `{mats[f]['name']}`", "-", "-", "-", "-", _g(cell, 3)])
+            rows.append([f, f"no box of `{mats[f]['name']}` under its dissipation model", "-", "-", "-", "-",
+                         _g(cell, 3)])
         for r in sel.itertuples():
             rows.append([f, f"{getattr(r, 'size', '-')}, {getattr(r, 'rate', '-')}, "
                             f"{_g(getattr(r, 'normal_stress_Pa', math.nan), 4)} Pa", _g(getattr(r, "seeds", math.nan), 3),
-                         _g(r.phi_peak_deg, 3), _g(getattr(r, "phi_peak_plane_deg", math.nan), 3),
-                         _g(getattr(r, "psi_deg", math.nan), 2),
-                         f"{_g(cell, 3)} ({r.phi_peak_deg - cell:+.1f})"])
+                         _deg(r.phi_peak_deg), _deg(getattr(r, "phi_peak_plane_deg", math.nan)),
+                         _deg(getattr(r, "psi_deg", math.nan)), f"{_g(cell, 3)}{_minus(r.phi_peak_deg, cell)}"])
     rel = os.path.relpath(path, Path(study_dir) / "report")
     return [f"The rained split box ([{Path(rel).name}]({rel}), calibration/independence.py: the peak of the seeds' "
-            "mean curve; rows matched by material name):", "",
+            "mean curve; rows matched by material name and, where the table has them, dissipation):", "",
             *_md_table(["family", "box", "seeds", "box phi, peak (deg)", "across the shear plane (deg)", "psi (deg)",
                         "cell phi (box - cell)"], rows), ""]
 
 
 def calibration_section(metas, study_dir, study):
     """Return the report's lines on the calibration of both families (the fills' [calibration]
-    tables and contact laws) and, if study.json names one, the in-bed table's angles."""
+    tables and contact laws) and, where study.json names them, the box and in-bed tables' angles."""
     mats = {f: metas[f]["parameters"]["material"] for f in FAMILIES}
     cal = {f: mats[f].get("calibration", {}) for f in FAMILIES}
     keys = list(dict.fromkeys(k for f in FAMILIES for part in ("targets", "achieved") for k in cal[f].get(part, {})))
@@ -447,26 +475,23 @@ def calibration_section(metas, study_dir, study):
     if study.get("in_bed") is None:
         lines += ["The study names no in-bed table: the bed's own angle is not part of this report.", ""]
         return lines
-    bed, path = _study_table(study_dir, study, "in_bed", ("material", "phi_deg"), "postproc/in_bed.py")
+    bed, path = _study_table(study_dir, study, "in_bed")
     rows = []
     for f in FAMILIES:
-        sel = bed[bed.material == mats[f]["name"]]
-        if "damping" in bed:  # a push of the same material under another dissipation model is not the fills' bed
-            sel = sel[np.isclose(sel.damping, mats[f]["contact"]["damping"])]
+        sel = rows_of(bed, mats[f])
         cell = cal[f].get("achieved", {}).get("phi_deg", math.nan)
         if sel.empty:
-            rows.append([f, f"no row of `{mats[f]['name']}` at Cundall damping {_g(mats[f]['contact']['damping'], 3)}",
-                         "-", "-", "-", "-", _g(cell, 3)])
+            rows.append([f, f"no push of `{mats[f]['name']}` under its dissipation model", "-", "-", "-", "-",
+                         _g(cell, 3)])
         for r in sel.itertuples():
-            diff = f" ({r.phi_deg - cell:+.1f})" if math.isfinite(r.phi_deg - cell) else ""
             rows.append([f, r.record if "record" in bed else "-", _g(r.phi_deg, 3),
                          _g(getattr(r, "phi_mobilised_wall_friction_deg", math.nan), 3),
                          _g(getattr(r, "phi_flat_mobilised_deg", math.nan), 3),
-                         _g(getattr(r, "speed_mm_s", math.nan), 3), f"{_g(cell, 3)}{diff}"])
+                         _g(getattr(r, "speed_mm_s", math.nan), 3), f"{_g(cell, 3)}{_minus(r.phi_deg, cell)}"])
     rel = os.path.relpath(path, Path(study_dir) / "report")
     lines += [f"The in-bed angle ([{Path(rel).name}]({rel}), postproc/in_bed.py's passive wall read through "
-              "Lancellotta's solution; rows matched by material name and, where the table has it, Cundall "
-              "damping):", "",
+              "Lancellotta's solution; rows matched by material name and, where the table has them, "
+              "dissipation; n/a: no angle of that solution gives the thrust at that wall friction):", "",
               *_md_table(["family", "record", "in-bed phi at the onset, steel friction (deg)",
                           "at the onset, mobilised wall friction (deg)", "flat surface, mobilised wall friction (deg)",
                           "wall speed (mm/s)", "cell phi (onset, steel friction - cell)"], rows), ""]

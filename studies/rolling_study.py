@@ -135,10 +135,8 @@ def _portable(path, elsewhere):
         return elsewhere
 
 
-EXTRAS = (("in_bed", "--in-bed", ("material", "phi_deg"), "postproc/in_bed.py --csv"),
-          ("box", "--box", ("material", "phi_peak_deg"), "calibration/independence.py --summary"),
-          ("speed_accuracy", "--speed-accuracy", (), None))
-"""(study.json key, option, the columns a table must have, what writes it) of the files a study copies"""
+EXTRAS = (("in_bed", "--in-bed"), ("box", "--box"), ("speed_accuracy", "--speed-accuracy"))
+"""(study.json key, option) of the files a study copies for its report (the tables' columns: report.TABLES)"""
 
 
 def command_line(args):
@@ -147,7 +145,7 @@ def command_line(args):
     for flag, val in (("--speed", args.speed), ("--dt-safety", args.dt_safety), ("--body-order", args.body_order)):
         parts += [] if val is None else [flag, f"{val:g}" if isinstance(val, float) else str(val)]
     parts += ["--keep-at", *(f"{mm:g}" for mm in args.keep_at)] if args.keep_at else []
-    for key, flag, *_ in EXTRAS:
+    for key, flag in EXTRAS:
         path = getattr(args, key)
         parts += [] if path is None else [flag, _portable(path, Path(path).name)]
     if Path(args.runs).resolve() != batch.FILLS.resolve():  # the store the fills resume from
@@ -159,10 +157,11 @@ def check_extras(args):
     """Return {study.json key: file} of the files named by EXTRAS' options, refusing a missing file,
     a table without its columns, or two files of one name."""
     extras = {}
-    for key, flag, columns, writer in EXTRAS:
+    for key, flag in EXTRAS:
         path = getattr(args, key)
         if path is None:
             continue
+        columns, writer = report.TABLES.get(key, ((), None))
         if not Path(path).is_file():
             raise InputError(f"{flag}: {path!r} is not a file")
         header = Path(path).read_text().partition("\n")[0].split(",") if columns else []
@@ -172,7 +171,7 @@ def check_extras(args):
         extras[key] = Path(path)
     names = [p.name for p in extras.values()]
     if len(set(names)) < len(names) or set(names) & {"study.json", "seeds.csv", "seeds.json"}:
-        raise InputError(f"{', '.join(flag for key, flag, *_ in EXTRAS if key in extras)}: {', '.join(names)}: they "
+        raise InputError(f"{', '.join(flag for key, flag in EXTRAS if key in extras)}: {', '.join(names)}: they "
                          "are copied into --out, so give files of different names, none of study.json, seeds.csv or "
                          "seeds.json")
     return extras

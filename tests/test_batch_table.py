@@ -8,6 +8,7 @@ import json
 import os
 import subprocess
 import time
+from pathlib import Path
 
 import psutil
 import pytest
@@ -138,3 +139,14 @@ def test_independence_runs_the_lines_whose_record_is_incomplete(tmp_path, capsys
     record = (tmp_path / "cell12_seed1/meta.json").stat().st_mtime_ns
     independence.run_batch(tmp_path, "simple_shear", [line], Where(jobs=1))  # complete: not run again
     assert capsys.readouterr().out == "" and (tmp_path / "cell12_seed1/meta.json").stat().st_mtime_ns == record
+
+
+def test_independence_names_paths_under_the_working_directory_relative_to_it(tmp_path, monkeypatch):
+    spec = importlib.util.spec_from_file_location("independence", ROOT / "calibration/independence.py")
+    independence = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(independence)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "sub").mkdir()
+    assert independence._named(tmp_path / "sub" / "box") == Path("sub/box")  # a committed table names no machine
+    assert independence._named("sub/../sub/box") == Path("sub/box")
+    assert independence._named(ROOT / "calibration") == ROOT / "calibration"  # outside: absolute, as the lines need

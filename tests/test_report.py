@@ -98,9 +98,15 @@ def in_bed_table(path):
 
 
 def box_table(path):
-    pd.DataFrame(dict(case="box400_rate20", material=["corn-no-rolling", "corn-rolling"], normal_stress_Pa=2000.0,
-                      size="400 x 200 mm box", rate="20 mm/s", seeds=4, phi_peak_deg=[24.5, 33.5], psi_deg=[0.5, 1.5],
-                      phi_peak_plane_deg=[23.0, 32.0])).to_csv(path, index=False)
+    """Write a box summary of both families, with a periodic cell's row and a row of another dissipation model
+    that the report must leave out, as calibration/independence.py writes it."""
+    pd.DataFrame(dict(case=["box400_rate20", "box400_rate20", "cell30_rate0.2", "box400_rate20"],
+                      script=["direct_shear", "direct_shear", "simple_shear", "direct_shear"],
+                      material=["corn-no-rolling", "corn-rolling", "corn-rolling", "corn-rolling"],
+                      damping=[0.0, 0.0, 0.0, 0.1], restitution=[0.318, math.nan, math.nan, math.nan],
+                      normal_stress_Pa=2000.0, size=["400 x 200 mm box"] * 2 + ["30 d periodic cell", "400 x 200 mm box"],
+                      rate=["20 mm/s"] * 2 + ["0.2 1/s", "20 mm/s"], seeds=4, phi_peak_deg=[24.5, 33.5, 26.0, 36.5],
+                      psi_deg=[0.5, 1.5, 3.0, 2.0], phi_peak_plane_deg=[23.0, 32.0, math.nan, 35.0])).to_csv(path, index=False)
     return path
 
 
@@ -211,9 +217,12 @@ def test_the_report_holds_the_known_answers(study):
     assert "| r-damped |" not in text  # the fills run without Cundall damping: that push is not their bed
     nr = rolling_study.records.read_meta(study / "fills" / "no-rolling-s1")["parameters"]["material"]
     assert f"| no-rolling | nr | n/a | 22.4 | 13.7 | 10 | {nr['calibration']['achieved']['phi_deg']:.3g} |" in text
-    assert f"| rolling | 400 x 200 mm box, 20 mm/s, 2000 Pa | 4 | 33.5 | 32 | 1.5 | " \
+    box = text.split("The rained split box")[1].split("The in-bed angle")[0]
+    assert f"| rolling | 400 x 200 mm box, 20 mm/s, 2000 Pa | 4 | 33.5 | 32.0 | 1.5 | " \
            f"{cell['calibration']['achieved']['phi_deg']:.3g} ({33.5 - cell['calibration']['achieved']['phi_deg']:+.1f}) |" \
-           in text
+           in box
+    assert "| no-rolling | 400 x 200 mm box, 20 mm/s, 2000 Pa | 4 | 24.5 | 23.0 | 0.5 |" in box
+    assert len([line for line in box.splitlines() if line.startswith("| rolling")]) == 1  # no cell, no damped box
     reference = text.split("## Against the reference study")[1].split("##")[0]
     row = next(line for line in reference.splitlines() if "dead-load band" in line)
     parts = [p.strip(" |") for cell in row.split(" | ") for p in cell.split("; ")]
@@ -271,7 +280,7 @@ def test_bad_study_folders_are_refused_in_one_line_and_nothing_is_written(study,
     refused(bad, "study.json in_bed: in_bed.csv is not in the study folder")
     bad = copy_study(study, tmp_path / "box-without-angles")
     pd.read_csv(bad / "box400.csv").drop(columns="phi_peak_deg").to_csv(bad / "box400.csv", index=False)
-    refused(bad, "study.json box: box400.csv has no column phi_peak_deg (calibration/independence.py's table)")
+    refused(bad, "study.json box: box400.csv has no column phi_peak_deg (calibration/independence.py --summary writes one)")
 
 
 def test_a_study_with_an_incomplete_fill_writes_nothing(store, tmp_path):
@@ -289,14 +298,14 @@ def test_a_study_with_an_incomplete_fill_writes_nothing(store, tmp_path):
         rolling_study.export_fill(src, tmp_path / "export")
 
 
-def test_the_study_refuses_a_missing_in_bed_table_before_any_fill(tmp_path):
+def test_the_study_refuses_a_missing_or_columnless_strength_table_before_any_fill(tmp_path):
     out, runs = tmp_path / "study", tmp_path / "fills"
     res = subprocess.run([PY, str(ROOT / "studies/rolling_study.py"), "--in-bed", str(tmp_path / "none.csv"), "--out",
                           str(out), "--runs", str(runs)], capture_output=True, text=True, timeout=120)
     assert res.returncode == 2 and res.stderr.startswith("error: --in-bed: ") and len(res.stderr.splitlines()) == 1
     assert not out.exists() and not runs.exists()
     box = tmp_path / "box.csv"
-    box.write_text("case,material\nbox400_rate20,corn-rolling\n")
+    box.write_text("case,material,script\nbox400_rate20,corn-rolling,direct_shear\n")
     res = subprocess.run([PY, str(ROOT / "studies/rolling_study.py"), "--box", str(box), "--out", str(out), "--runs",
                           str(runs)], capture_output=True, text=True, timeout=120)
     assert res.returncode == 2 and res.stderr.splitlines() == [
