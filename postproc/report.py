@@ -419,6 +419,23 @@ def _minus(a, b):
     return f" ({a - b:+.1f})" if math.isfinite(a - b) else ""
 
 
+def _family_rows(mats, cal, table, what, width, cells):
+    """Return a strength table's report rows: per family, [family, *cells(row)[0], the cell's phi
+    (cells(row)[1] - it)] for each row testing the family's material under its dissipation model
+    (rows_of), or one row of `width` cells saying there is no such `what`."""
+    rows = []
+    for f in FAMILIES:
+        cell = cal[f].get("achieved", {}).get("phi_deg", math.nan)
+        sel = rows_of(table, mats[f])
+        if sel.empty:
+            rows.append([f, f"no {what} of `{mats[f]['name']}` under its dissipation model", *["-"] * (width - 1),
+                         _g(cell, 3)])
+        for r in sel.itertuples():
+            values, angle = cells(r)
+            rows.append([f, *values, f"{_g(cell, 3)}{_minus(angle, cell)}"])
+    return rows
+
+
 def box_lines(mats, cal, study_dir, study):
     """Return the report's lines on each family's angle in the rained split box (the table study.json
     names under `box`, calibration/independence.py's summary), against the calibration's cell."""
@@ -426,23 +443,34 @@ def box_lines(mats, cal, study_dir, study):
         return ["The study names no direct shear box table: the rained box's angle is not part of this report.", ""]
     box, path = _study_table(study_dir, study, "box")
     box = box[box.script == "direct_shear"]  # the summary's periodic cells are the calibration's test, not a box
-    rows = []
-    for f in FAMILIES:
-        sel = rows_of(box, mats[f])
-        cell = cal[f].get("achieved", {}).get("phi_deg", math.nan)
-        if sel.empty:
-            rows.append([f, f"no box of `{mats[f]['name']}` under its dissipation model", "-", "-", "-", "-",
-                         _g(cell, 3)])
-        for r in sel.itertuples():
-            rows.append([f, f"{getattr(r, 'size', '-')}, {getattr(r, 'rate', '-')}, "
-                            f"{_g(getattr(r, 'normal_stress_Pa', math.nan), 4)} Pa", _g(getattr(r, "seeds", math.nan), 3),
-                         _deg(r.phi_peak_deg), _deg(getattr(r, "phi_peak_plane_deg", math.nan)),
-                         _deg(getattr(r, "psi_deg", math.nan)), f"{_g(cell, 3)}{_minus(r.phi_peak_deg, cell)}"])
+    rows = _family_rows(mats, cal, box, "box", 5, lambda r: (
+        [f"{getattr(r, 'size', '-')}, {getattr(r, 'rate', '-')}, {_g(getattr(r, 'normal_stress_Pa', math.nan), 4)} Pa",
+         _g(getattr(r, "seeds", math.nan), 3), _deg(r.phi_peak_deg), _deg(getattr(r, "phi_peak_plane_deg", math.nan)),
+         _deg(getattr(r, "psi_deg", math.nan))], r.phi_peak_deg))
     rel = os.path.relpath(path, Path(study_dir) / "report")
     return [f"The rained split box ([{Path(rel).name}]({rel}), calibration/independence.py: the peak of the seeds' "
             "mean curve; rows matched by material name and, where the table has them, dissipation):", "",
             *_md_table(["family", "box", "seeds", "box phi, peak (deg)", "across the shear plane (deg)", "psi (deg)",
                         "cell phi (box - cell)"], rows), ""]
+
+
+def in_bed_lines(mats, cal, study_dir, study):
+    """Return the report's lines on each family's angle in the bed the bucket cuts (the table
+    study.json names under `in_bed`, postproc/in_bed.py's), against the calibration's cell."""
+    if study.get("in_bed") is None:
+        return ["The study names no in-bed table: the bed's own angle is not part of this report.", ""]
+    bed, path = _study_table(study_dir, study, "in_bed")
+    rows = _family_rows(mats, cal, bed, "push", 5, lambda r: (
+        [r.record if "record" in bed else "-", _g(r.phi_deg, 3),
+         _g(getattr(r, "phi_mobilised_wall_friction_deg", math.nan), 3),
+         _g(getattr(r, "phi_flat_mobilised_deg", math.nan), 3), _g(getattr(r, "speed_mm_s", math.nan), 3)], r.phi_deg))
+    rel = os.path.relpath(path, Path(study_dir) / "report")
+    return [f"The in-bed angle ([{Path(rel).name}]({rel}), postproc/in_bed.py's passive wall read through "
+            "Lancellotta's solution; rows matched by material name and, where the table has them, "
+            "dissipation; n/a: no angle of that solution gives the thrust at that wall friction):", "",
+            *_md_table(["family", "record", "in-bed phi at the onset, steel friction (deg)",
+                        "at the onset, mobilised wall friction (deg)", "flat surface, mobilised wall friction (deg)",
+                        "wall speed (mm/s)", "cell phi (onset, steel friction - cell)"], rows), ""]
 
 
 def calibration_section(metas, study_dir, study):
@@ -471,31 +499,7 @@ def calibration_section(metas, study_dir, study):
                                                      for name, get in contact])
     lines += [""] + [f"- {f} (`{mats[f]['name']}`): {cal[f].get('status', 'no status recorded')}; calibrated "
                      f"{cal[f].get('date', '?')} at {cal[f].get('git_revision', '?')}." for f in FAMILIES]
-    lines += [""] + box_lines(mats, cal, study_dir, study)
-    if study.get("in_bed") is None:
-        lines += ["The study names no in-bed table: the bed's own angle is not part of this report.", ""]
-        return lines
-    bed, path = _study_table(study_dir, study, "in_bed")
-    rows = []
-    for f in FAMILIES:
-        sel = rows_of(bed, mats[f])
-        cell = cal[f].get("achieved", {}).get("phi_deg", math.nan)
-        if sel.empty:
-            rows.append([f, f"no push of `{mats[f]['name']}` under its dissipation model", "-", "-", "-", "-",
-                         _g(cell, 3)])
-        for r in sel.itertuples():
-            rows.append([f, r.record if "record" in bed else "-", _g(r.phi_deg, 3),
-                         _g(getattr(r, "phi_mobilised_wall_friction_deg", math.nan), 3),
-                         _g(getattr(r, "phi_flat_mobilised_deg", math.nan), 3),
-                         _g(getattr(r, "speed_mm_s", math.nan), 3), f"{_g(cell, 3)}{_minus(r.phi_deg, cell)}"])
-    rel = os.path.relpath(path, Path(study_dir) / "report")
-    lines += [f"The in-bed angle ([{Path(rel).name}]({rel}), postproc/in_bed.py's passive wall read through "
-              "Lancellotta's solution; rows matched by material name and, where the table has them, "
-              "dissipation; n/a: no angle of that solution gives the thrust at that wall friction):", "",
-              *_md_table(["family", "record", "in-bed phi at the onset, steel friction (deg)",
-                          "at the onset, mobilised wall friction (deg)", "flat surface, mobilised wall friction (deg)",
-                          "wall speed (mm/s)", "cell phi (onset, steel friction - cell)"], rows), ""]
-    return lines
+    return lines + [""] + box_lines(mats, cal, study_dir, study) + in_bed_lines(mats, cal, study_dir, study)
 
 
 def reference_section(table, ratios, dist):
