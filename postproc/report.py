@@ -59,6 +59,10 @@ PDR_STILL = inspect.signature(flow.pdr_zones).parameters["still"].default
 BAND_STILL = inspect.signature(flow.shear_band_angle).parameters["still"].default
 DEAD_LOAD_MOVING = inspect.signature(flow.dead_load_band_angle).parameters["moving"].default
 
+TABLES = {"in_bed": (("material", "phi_deg"), "postproc/in_bed.py --csv"),
+          "box": (("material", "script", "phi_peak_deg"), "calibration/independence.py --summary")}
+"""study.json key -> (the columns the report reads the table by, what writes it) of the strength tables a study copies"""
+
 
 def _distance_mm(meta):
     return meta["parameters"]["run"]["distance_m"] * 1e3
@@ -140,7 +144,7 @@ def read_study(folder):
         if not fills[family]:
             raise InputError(f"study.json fills: no {family} fill (the report compares {FAMILIES[1]} with "
                              f"{FAMILIES[0]})")
-    for key in ("in_bed", "box", "speed_accuracy"):
+    for key in (*TABLES, "speed_accuracy"):
         if study.get(key) is not None:
             _relative(folder, f"study.json {key}", study[key])
     return study, {f: sorted(fills[f].items()) for f in FAMILIES}
@@ -385,11 +389,6 @@ def _direction(r, up, down, same, unknown=None):
 def _md_table(header, rows):
     return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + \
         ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-
-
-TABLES = {"in_bed": (("material", "phi_deg"), "postproc/in_bed.py --csv"),
-          "box": (("material", "script", "phi_peak_deg"), "calibration/independence.py --summary")}
-"""study.json key -> (the columns the report reads the table by, what writes it) of the strength tables a study copies"""
 
 
 def _study_table(study_dir, study, key):

@@ -12,8 +12,8 @@ checkpoint, so the study can be killed and started again; the fills live in --ru
 the domain study (its default fills are this study's no-rolling ones). After them the study
 folder gets what the report reads of each fill, <out>/fills/<family>-s<seed>/ (meta.json and
 gzip-compressed tables: postproc/report.needed_tables), copies of the in-bed table, the
-direct shear box table and the speed-accuracy chart if given, and <out>/study.json (the command, the git revision, the date, the
-fills by relative path), so that `postproc/report.py <out>` rebuilds <out>/report/ from the folder
+direct shear box table and the speed-accuracy chart if given (EXTRAS), and <out>/study.json (the
+command, the git revision, the date, the fills by relative path), so that `postproc/report.py <out>` rebuilds <out>/report/ from the folder
 alone. <out>/seeds.csv holds every seed's draft over the last quarter of the drag and, at the end,
 its fill, shear-band angle, upheave above the tooth and PDR zone areas; <out>/seeds.json the seed
 means, their standard deviations and the draft ratio (rolling / no rolling) with its standard
