@@ -5,20 +5,23 @@ paired error from the rig-speed reference.
   /usr/bin/python3 benchmarks/speed_accuracy.py [--settings benchmarks/speed_accuracy.toml] [--only NAME ...]
                                                 [--seeds 1 2] [--runs DIR] [--out benchmarks/results/speed-accuracy]
 
-The settings file (benchmarks/speed_accuracy.toml) names the reference, the default and the
-settings (a preset and, where they depart from it, speed_mm_s, dt_safety, kn_factor). The fills
-run two at a time (--jobs) in the chart's own store (--runs, default <out>/store: git keeps each
-fill's meta.json, force.csv and overlap.csv there, what the chart reads, so that a complete fill
-is reused on a new machine), the reference's in --reference-runs (the rig-speed reference's
-store, whose fills take hours each at 10 mm/s); a
-fill not yet run is run, or only those of the --only settings, and one that fails is reported
-and left out. Writes <out>/fills.csv from the records of every complete fill of every setting (the
-mean draft over 600-800 mm, the fill at 800 mm, the drag's wall time, which two fills side by side
-on this machine share), then points.csv and speed-accuracy.png from it (postproc/speed_accuracy.py,
-which rebuilds them alone), and the drag-speed sweep of the settings that change the reference's
-drag speed only: <stability>/drag-speed-mm_s-<material>.csv, which postproc/stability.py charts
-and reads for the speed past which the draft is no longer within 5 % of the rig's (its limits.csv).
-A fill that failed (a guard stopped it, its bed was refused, it raised) is a row with its failure.
+The settings file (benchmarks/speed_accuracy.toml) names the reference, the default and the settings
+(a preset and, where they depart from it, speed_mm_s, dt_safety, kn_factor). The fills run two at a
+time (--jobs) in the chart's own store (--runs, default <out>/store: git keeps each fill's
+meta.json, force.csv and overlap.csv there, what the chart reads, so that a complete fill is reused
+on a new machine, and a running fill's last checkpoint, where it resumes), the reference's in
+--reference-runs (the rig-speed reference's store, whose fills take hours each at 10 mm/s); a fill
+not yet run is run, or only those of the --only settings, in the order named (seed by seed, both
+materials of a seed together: a queue that starts its most needed fills first), and one that fails
+is reported and left out. A setting's keep_at_mm keeps those checkpoints of its fills
+(studies/fill.py --keep-at; the reference's 550 mm, where its 5 mm/s continuations start). Writes
+<out>/fills.csv from the records of every complete fill of every setting (the mean draft over
+600-800 mm, the fill at 800 mm, the drag's wall time, which two fills side by side on this machine
+share), then points.csv and speed-accuracy.png from it (postproc/speed_accuracy.py, which rebuilds
+them alone), and the drag-speed sweep of the settings that change the reference's drag speed only:
+<stability>/drag-speed-mm_s-<material>.csv, which postproc/stability.py charts and reads for the
+speed past which the draft is no longer within 5 % of the rig's (its limits.csv). A fill that failed
+(a guard stopped it, its bed was refused, it raised) is a row with its failure.
 """
 import sys
 import tomllib
@@ -32,10 +35,12 @@ from postproc import speed_accuracy, stability  # noqa: E402
 from postproc.records import load_fill, row_at, windowed_mean  # noqa: E402
 from studies import batch, engine, variants  # noqa: E402
 from yade_scripts import materials, records, validate  # noqa: E402
-from yade_scripts.fill import load_config, speed_at  # noqa: E402
+from yade_scripts.fill import check_keep_at, load_config, speed_at  # noqa: E402
 
 MATERIALS = [ROOT / "calibration/materials/corn-no-rolling.toml", ROOT / "calibration/materials/corn-rolling.toml"]
 SETTING_KEYS = ["preset", "speed_mm_s", "dt_safety", "kn_factor"]
+RUN_KEYS = ["keep_at_mm"]
+"""a setting's keys that change how its fills run, not what they are (not in points.csv)"""
 REFERENCE_RUNS = ROOT / "studies" / "results" / "rig-speed-reference" / "store"
 WINDOW_MM, FILL_AT_MM = (600.0, 800.0), 800.0
 
@@ -53,9 +58,16 @@ def load_settings(path):
         if cfg.get(key) not in names:
             raise validate.InputError(f"settings.{key}: {cfg.get(key)!r} is not a setting (settings: {', '.join(names)})")
     for name, s in names.items():
-        validate.known_keys(f"setting.{name}", s, set(SETTING_KEYS))
+        validate.known_keys(f"setting.{name}", s, set(SETTING_KEYS + RUN_KEYS))
         if "preset" not in s:
             raise validate.InputError(f"setting.{name}.preset: missing")
+        keep = s.get("keep_at_mm", [])
+        if not (isinstance(keep, list) and all(isinstance(x, (int, float)) for x in keep)):
+            raise validate.InputError(f"setting.{name}.keep_at_mm: {keep!r}: give a list of displacements in mm")
+        try:
+            check_keep_at(load_config(s["preset"]), keep)
+        except validate.InputError as e:
+            raise validate.InputError(f"setting.{name}.keep_at_mm: {str(e).removeprefix('--keep-at: ')}") from None
         for key, lo, hi in (("speed_mm_s", 1.0, 1000.0), ("dt_safety", 0.05, 3.0), ("kn_factor", 1e-4, 4.0)):
             if key in s:
                 validate.number(f"setting.{name}.{key}", s[key], lo=lo, hi=hi)
@@ -70,6 +82,12 @@ def job(setting, name, base, seed, out):
                                                      f"setting {name}): a numerical choice, not the corn's modulus")
     return dict(preset=setting["preset"], material=material, seed=seed, speed_mm_s=setting.get("speed_mm_s"),
                 dt_safety=setting.get("dt_safety"))
+
+
+def queue(names, seeds):
+    """Return the (setting, material file, seed) of the fills to run, in the order they start: setting
+    by setting as named, seed by seed, both materials of a seed together (a pair complete first)."""
+    return [(n, base, s) for n in names for s in seeds for base in MATERIALS]
 
 
 def fill_row(folder):
@@ -112,13 +130,18 @@ def main():
     names = list(cfg["setting"])
     for name in args.only or []:
         validate.choice("--only", name, names)
+    if args.only and len(set(args.only)) < len(args.only):
+        raise validate.InputError(f"--only: {' '.join(args.only)} names a setting twice")
     seeds, out = args.seeds or cfg["seeds"], Path(args.out)
     family = {base: materials.load(base)["name"] for base in MATERIALS}
     jobs = {(n, base, s): job(cfg["setting"][n], n, base, s, out) for n in names for base in MATERIALS for s in seeds}
     store = {key: Path(args.reference_runs if key[0] == cfg["reference"] else args.runs) / batch.run_name(**j)
              for key, j in jobs.items()}
-    todo = [key for key in jobs if not args.only or key[0] in args.only]
-    failed = dict(zip(todo, engine.run([(_run, store[k], batch.fill_args(**jobs[k])) for k in todo], batch.where(args))))
+    todo = queue(args.only or names, seeds)
+    keep = {n: ["--keep-at", *setting["keep_at_mm"]] if setting.get("keep_at_mm") else []
+            for n, setting in cfg["setting"].items()}
+    failed = dict(zip(todo, engine.run([(_run, store[k], batch.fill_args(**jobs[k]) + keep[k[0]]) for k in todo],
+                                       batch.where(args))))
     rows, window_speeds = [], {n: window_speed_mm_s(setting) for n, setting in cfg["setting"].items()}
     for (n, base, s), folder in store.items():
         note = failed.get((n, base, s), "")

@@ -122,10 +122,17 @@ def _call(f, *args):
 
 
 def run(calls, where=Where(), say=print):
-    """Run `calls` [(function, arg, ...)] as Dask tasks where `where` says; return their results in
-    order. Every task runs; the first exception raised by one is raised after all are done."""
+    """Run `calls` [(function, arg, ...)] as Dask tasks where `where` says, started in the order given
+    (so that a queue runs its most needed tasks first); return their results in order. Every task
+    runs; the first exception raised by one is raised after all are done."""
+    import uuid
+
     import dask
-    tasks = [dask.delayed(_call, pure=False)(*call) for call in calls]
+    # Dask orders independent tasks by their keys (dask.order; a random one each without a name):
+    # numbered keys start them in the order given, the uuid keeps them apart from another run's
+    batch = uuid.uuid4().hex
+    tasks = [dask.delayed(_call, pure=False)(*call, dask_key_name=f"task-{batch}-{i:06d}")
+             for i, call in enumerate(calls)]
     if where.scheduler is None and where.slurm is None:
         jobs = where.jobs or os.cpu_count()
         say(f"engine: Dask threads in this process, {jobs} task(s) at once; no network listener")

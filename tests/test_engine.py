@@ -117,6 +117,14 @@ def test_fills_survive_a_killed_worker_on_a_loopback_cluster_with_the_records_of
     assert left == set(), left
 
 
+def test_local_tasks_start_in_the_order_given_and_return_in_it():
+    started = []
+    calls = [(started.append, i) for i in range(40)]  # unnamed, Dask would start these in a random order
+    engine.run(calls, engine.Where(jobs=1), say=lambda _: None)
+    assert started == list(range(40))
+    assert engine.run([(abs, -i) for i in range(5)], engine.Where(jobs=2), say=lambda _: None) == list(range(5))
+
+
 def test_slurm_job_script_is_written_first_and_the_scheduler_listens_on_loopback(tmp_path):
     cfg = tmp_path / "slurm.toml"
     shutil.copy(ROOT / "studies/slurm-example.toml", cfg)

@@ -68,11 +68,15 @@ def test_rebuild_from_the_folder(tmp_path):
 
 def test_the_settings_file_is_checked(tmp_path):
     cfg = bench.load_settings(ROOT / "benchmarks/speed_accuracy.toml")
-    assert cfg["setting"][cfg["reference"]] == {"preset": "default", "speed_mm_s": 10.0}
+    assert cfg["setting"][cfg["reference"]] == {"preset": "default", "speed_mm_s": 10.0, "keep_at_mm": [550]}
     for text, field in (('seeds = [1]\nreference = "x"\ndefault = "a"\n[setting.a]\npreset = "default"\n', "settings.reference"),
                         ('seeds = [1]\nreference = "a"\ndefault = "a"\n[setting.a]\npreset = "default"\nspeed_mm_s = 0.1\n',
                          "setting.a.speed_mm_s"),
-                        ('seeds = [1]\nreference = "a"\ndefault = "a"\n[setting.a]\npreset = "default"\nkn = 1\n', "setting.a.kn")):
+                        ('seeds = [1]\nreference = "a"\ndefault = "a"\n[setting.a]\npreset = "default"\nkn = 1\n', "setting.a.kn"),
+                        ('seeds = [1]\nreference = "a"\ndefault = "a"\n[setting.a]\npreset = "default"\nkeep_at_mm = [555]\n',
+                         "setting.a.keep_at_mm: 555 mm"),
+                        ('seeds = [1]\nreference = "a"\ndefault = "a"\n[setting.a]\npreset = "default"\nkeep_at_mm = 550\n',
+                         "setting.a.keep_at_mm")):
         (tmp_path / "s.toml").write_text(text)
         with pytest.raises(InputError, match=field.replace(".", r"\.")):
             bench.load_settings(tmp_path / "s.toml")
@@ -135,6 +139,12 @@ def test_the_window_speed_is_the_speed_step_s_second():
     assert bench.window_speed_mm_s({"preset": "default"}) == 200.0
     assert bench.window_speed_mm_s({"preset": "default", "speed_mm_s": 10.0}) == 10.0
     assert bench.window_speed_mm_s({"preset": "rig-speed-step"}) == 10.0
+
+
+def test_the_fills_queue_setting_by_setting_as_named_then_seed_by_seed():
+    nr, r = bench.MATERIALS
+    assert bench.queue(["v50", "rig"], [1, 2]) == [("v50", nr, 1), ("v50", r, 1), ("v50", nr, 2), ("v50", r, 2),
+                                                   ("rig", nr, 1), ("rig", r, 1), ("rig", nr, 2), ("rig", r, 2)]
 
 
 def test_every_setting_makes_a_valid_fill(tmp_path):
