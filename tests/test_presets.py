@@ -64,6 +64,17 @@ def test_fill_store_names_are_keyed_by_the_scene_not_the_preset_name():
     assert batch.run_name("domain-large", mat, 3) != batch.run_name("default", mat, 3)
 
 
+def test_the_rig_preset_is_the_rig_speed_reference_fill():
+    """The rig preset is the default at 10 mm/s: the same store folder as the reference's fills, and
+    that of the committed reference (a change of its scene or material makes those another scene's)."""
+    from studies import batch
+    for mat in ("calibration/materials/corn-no-rolling.toml", "calibration/materials/corn-rolling.toml"):
+        for seed in (1, 2, 3):
+            assert batch.run_name("rig", mat, seed) == batch.run_name("default", mat, seed, speed_mm_s=10.0)
+    assert batch.run_name("rig", "calibration/materials/corn-no-rolling.toml", 2) == "corn-no-rolling-s2-8d6226e47a"
+    assert fill.load_config("rig")["motion"]["speed_m_s"] == 0.01
+
+
 def test_fill_store_names_and_arguments_carry_the_time_step():
     """studies/batch: a fill at the preset's own time-step safety is the preset's fill (the
     time-step benchmark's fills are the studies' fills); another safety is another fill, and
