@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT))
 import pandas as pd  # noqa: E402
 
 from postproc import speed_accuracy, stability  # noqa: E402
-from postproc.records import load_fill, row_at, windowed_mean  # noqa: E402
+from postproc.records import bed_and_overlap, load_fill, row_at, windowed_mean  # noqa: E402
 from studies import batch, engine, variants  # noqa: E402
 from yade_scripts import materials, records, validate  # noqa: E402
 from yade_scripts.fill import check_keep_at, load_config, speed_at  # noqa: E402
@@ -94,12 +94,14 @@ def fill_row(folder):
     """Return what the chart reads of a complete fill's records: draft_N (mean over 600-800 mm),
     fill_mass_kg (at 800 mm), wall_s and steps, the drag's wall time and steps (from its first
     sample to its last, as batch.result_row takes them: a bed built or loaded before the drag is not
-    the setting's cost)."""
+    the setting's cost), and the bed's density and the largest overlaps (postproc.records.bed_and_overlap:
+    what a softer contact does to the bed and at the tooth)."""
     meta, force = load_fill(folder)
     first, last = force.iloc[0], force.iloc[-1]
     return dict(draft_N=windowed_mean(force, "draft_N", *WINDOW_MM),
                 fill_mass_kg=float(row_at(force, FILL_AT_MM).fill_mass_kg),
-                wall_s=float(last.wall_s - first.wall_s), steps=int(last.steps - first.steps), run=Path(folder).name)
+                wall_s=float(last.wall_s - first.wall_s), steps=int(last.steps - first.steps),
+                **bed_and_overlap(folder), run=Path(folder).name)
 
 
 def window_speed_mm_s(setting):

@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 import pandas as pd  # noqa: E402
 
 from postproc import stability  # noqa: E402
-from postproc.records import read_table  # noqa: E402
+from postproc.records import bed_and_overlap  # noqa: E402
 from studies import batch, variants  # noqa: E402
 from yade_scripts import materials, records, validate  # noqa: E402
 from yade_scripts.fill import load_config  # noqa: E402
@@ -80,19 +80,6 @@ def job(sweep, x, base, mat, preset, seed, out):
     return dict(preset=preset, seed=seed, material=variants.material_variant(base, name, note, out, **changes))
 
 
-def fill_extras(folder):
-    """Return what a fill's records add to its result row: the bed's bulk density (kg/m3) and the
-    largest mean and 99th-percentile overlap / d of its overlap.csv (nan for a fill made before it)."""
-    meta = records.read_meta(folder)
-    try:
-        ov = read_table(folder, "overlap.csv")
-    except FileNotFoundError:
-        ov = pd.DataFrame(columns=["mean_overlap_d", "p99_overlap_d", "tooth_p99_overlap_d"], dtype=float)
-    return dict(bulk_density_kg_m3=meta["bed"]["bulk_density_kg_m3"], mean_overlap_d=ov.mean_overlap_d.max(),
-                p99_overlap_d=ov.p99_overlap_d.max(),
-                tooth_p99_overlap_d=ov.get("tooth_p99_overlap_d", pd.Series(dtype=float)).max())
-
-
 def main():
     ap = validate.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("sweep", choices=list(SWEEPS))
@@ -121,7 +108,7 @@ def main():
             row = dict(sweep=args.sweep, material=mat["name"], value=x, reference=ref, dt_safety=j.get("dt_safety"), **row)
             row["failure"] = stability.failure(row, Path(args.runs) / batch.run_name(**j))
             if row["stable"]:
-                row.update(fill_extras(Path(args.runs) / row["run"]))
+                row.update(bed_and_overlap(Path(args.runs) / row["run"]))
             table.append(row)
         out.mkdir(parents=True, exist_ok=True)
         path = out / f"{args.sweep}-{mat['name']}.csv"

@@ -5,8 +5,8 @@ import pandas as pd
 
 from yade_scripts.records import IncompleteRecord, read_meta
 
-__all__ = ["IncompleteRecord", "read_meta", "load_fill", "table_path", "read_table", "windowed_mean", "row_at",
-           "drag_label"]
+__all__ = ["IncompleteRecord", "read_meta", "load_fill", "bed_and_overlap", "table_path", "read_table", "windowed_mean",
+           "row_at", "drag_label"]
 
 
 def table_path(folder, name):
@@ -30,6 +30,20 @@ def load_fill(folder):
     """Return (meta, force DataFrame) of a complete fill record folder."""
     meta = read_meta(folder)
     return meta, read_table(folder, "force.csv")
+
+
+def bed_and_overlap(folder):
+    """Return a complete fill's bed bulk density (kg/m3) and the largest mean and 99th-percentile
+    overlap / d over its overlap.csv, in the scene and near the tooth (nan where a fill made before
+    overlap.csv, or before its tooth columns, has none)."""
+    meta = read_meta(folder)
+    try:
+        ov = read_table(folder, "overlap.csv")
+    except FileNotFoundError:
+        ov = pd.DataFrame(columns=["mean_overlap_d", "p99_overlap_d"], dtype=float)
+    return dict(bulk_density_kg_m3=meta["bed"]["bulk_density_kg_m3"], mean_overlap_d=ov.mean_overlap_d.max(),
+                p99_overlap_d=ov.p99_overlap_d.max(),
+                tooth_p99_overlap_d=ov.get("tooth_p99_overlap_d", pd.Series(dtype=float)).max())
 
 
 def windowed_mean(force, column, lo_mm, hi_mm):

@@ -2,11 +2,13 @@
 table with known answers, and the settings file's checks (benchmarks/speed_accuracy.py)."""
 import math
 
+import numpy as np
 import pandas as pd
 import pytest
 
 from benchmarks import speed_accuracy as bench
 from postproc import speed_accuracy, stability
+from postproc.records import bed_and_overlap, read_meta
 from scipy import stats
 from studies import batch
 from tests.conftest import ROOT, run_script
@@ -133,6 +135,17 @@ def test_a_fill_row_reads_the_committed_default_fill():
     assert row["draft_N"] == pytest.approx(table.draft_N_600_800mm, rel=1e-12)
     assert row["fill_mass_kg"] == pytest.approx(table.fill_mass_kg_800mm, rel=1e-12)
     assert 0 < row["steps"] < table.steps and row["wall_s"] > 0
+    assert row["bulk_density_kg_m3"] == read_meta(folder)["bed"]["bulk_density_kg_m3"] > 700
+    assert np.isnan(row["p99_overlap_d"])  # made before overlap.csv
+
+
+def test_bed_and_overlap_takes_the_largest_overlaps_of_a_fill(tmp_path):
+    import json
+    (tmp_path / "meta.json").write_text(json.dumps({"complete": True, "bed": {"bulk_density_kg_m3": 776.5}}))
+    pd.DataFrame(dict(disp_mm=[10, 20, 30], mean_overlap_d=[1e-4, 3e-4, 2e-4], p99_overlap_d=[1e-3, 2e-3, 4e-3],
+                      tooth_p99_overlap_d=[5e-3, 1e-3, 2e-3])).to_csv(tmp_path / "overlap.csv", index=False)
+    got = bed_and_overlap(tmp_path)
+    assert got == dict(bulk_density_kg_m3=776.5, mean_overlap_d=3e-4, p99_overlap_d=4e-3, tooth_p99_overlap_d=5e-3)
 
 
 def test_the_window_speed_is_the_speed_step_s_second():
