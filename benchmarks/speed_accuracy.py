@@ -96,7 +96,7 @@ def fill_row(folder):
     sample to its last, as batch.result_row takes them: a bed built or loaded before the drag is not
     the setting's cost), and the bed's density and the largest overlaps (postproc.records.bed_and_overlap:
     what a softer contact does to the bed and at the tooth)."""
-    meta, force = load_fill(folder)
+    _, force = load_fill(folder)
     first, last = force.iloc[0], force.iloc[-1]
     return dict(draft_N=windowed_mean(force, "draft_N", *WINDOW_MM),
                 fill_mass_kg=float(row_at(force, FILL_AT_MM).fill_mass_kg),
@@ -136,7 +136,7 @@ def main():
         raise validate.InputError(f"--only: {' '.join(args.only)} names a setting twice")
     seeds, out = args.seeds or cfg["seeds"], Path(args.out)
     family = {base: materials.load(base)["name"] for base in MATERIALS}
-    jobs = {(n, base, s): job(cfg["setting"][n], n, base, s, out) for n in names for base in MATERIALS for s in seeds}
+    jobs = {(n, base, s): job(cfg["setting"][n], n, base, s, out) for n, base, s in queue(names, seeds)}
     store = {key: Path(args.reference_runs if key[0] == cfg["reference"] else args.runs) / batch.run_name(**j)
              for key, j in jobs.items()}
     todo = queue(args.only or names, seeds)

@@ -61,7 +61,8 @@ DEAD_LOAD_MOVING = inspect.signature(flow.dead_load_band_angle).parameters["movi
 
 TABLES = {"in_bed": (("material", "phi_deg"), "postproc/in_bed.py --csv"),
           "box": (("material", "script", "phi_peak_deg"), "calibration/independence.py --summary")}
-"""study.json key -> (the columns the report reads the table by, what writes it) of the strength tables a study copies"""
+"""study.json key -> (the columns the report reads the table by, what writes it) of the strength
+tables a study copies"""
 
 
 def _distance_mm(meta):

@@ -5,13 +5,13 @@ reference, the Pareto front, and the chart.
   /usr/bin/python3 postproc/speed_accuracy.py DIR [--stability DIR2]
       (DIR/fills.csv -> DIR/points.csv, DIR/speed-accuracy.png; the drag-speed sweep -> DIR2)
 
-fills.csv holds one row per fill: material, name (the setting), seed, draft_N (mean over
-600-800 mm), fill_mass_kg (at 800 mm), wall_s and steps (the drag's), window_speed_mm_s (the drag
-speed at 600 mm), failure ("" if it ran; postproc/stability.failure's text if not, and nothing
-read), is_reference, is_default, and the setting's columns; benchmarks/speed_accuracy.py adds the
-bed's bulk density and the largest overlaps / d (postproc.records.bed_and_overlap), not read here. A setting's error is the paired ratio over the
-seeds it shares with the reference, minus one (postproc.stats.paired_ratio_interval: its 95 % half
-width needs two seeds).
+fills.csv holds one row per fill: material, name (the setting), seed, draft_N (mean over 600-800
+mm), fill_mass_kg (at 800 mm), wall_s and steps (the drag's), window_speed_mm_s (the drag speed at
+600 mm), failure ("" if it ran; postproc/stability.failure's text if not, and nothing read),
+is_reference, is_default, and the setting's columns; benchmarks/speed_accuracy.py adds the bed's
+bulk density and the largest overlaps / d (postproc.records.bed_and_overlap), not read here. A
+setting's error is the paired ratio over the seeds it shares with the reference, minus one
+(postproc.stats.paired_ratio_interval: its 95 % half width needs two seeds).
 """
 import sys
 from pathlib import Path

@@ -6,18 +6,18 @@ records in the study's folder, the scatter over seeds and the report (postproc/r
                                             [--keep-at MM]
                                             [--runs runs/fills]
 
-Each seed makes its own bed for each material. The fills run as concurrent single-thread
-processes; a fill whose record is complete is reused and an interrupted one is resumed from its
-checkpoint, so the study can be killed and started again; the fills live in --runs, shared with
-the domain study (its default fills are this study's no-rolling ones). After them the study
-folder gets what the report reads of each fill, <out>/fills/<family>-s<seed>/ (meta.json and
-gzip-compressed tables: postproc/report.needed_tables), copies of the in-bed table, the
-direct shear box table and the speed-accuracy chart if given (EXTRAS), and <out>/study.json (the
-command, the git revision, the date, the fills by relative path), so that `postproc/report.py <out>` rebuilds <out>/report/ from the folder
-alone. <out>/seeds.csv holds every seed's draft over the last quarter of the drag and, at the end,
-its fill, shear-band angle, upheave above the tooth and PDR zone areas; <out>/seeds.json the seed
-means, their standard deviations and the draft ratio (rolling / no rolling) with its standard
-error and 95 % interval.
+Each seed makes its own bed for each material. The fills run as concurrent single-thread processes;
+a fill whose record is complete is reused and an interrupted one is resumed from its checkpoint, so
+the study can be killed and started again; the fills live in --runs, shared with the domain study
+(its default fills are this study's no-rolling ones). After them the study folder gets what the
+report reads of each fill, <out>/fills/<family>-s<seed>/ (meta.json and gzip-compressed tables:
+postproc/report.needed_tables), copies of the in-bed table, the direct shear box table and the
+speed-accuracy chart if given (EXTRAS), and <out>/study.json (the command, the git revision, the
+date, the fills by relative path), so that `postproc/report.py <out>` rebuilds <out>/report/ from
+the folder alone. <out>/seeds.csv holds every seed's draft over the last quarter of the drag and, at
+the end, its fill, shear-band angle, upheave above the tooth and PDR zone areas; <out>/seeds.json
+the seed means, their standard deviations and the draft ratio (rolling / no rolling) with its
+standard error and 95 % interval.
 """
 import datetime
 import gzip
