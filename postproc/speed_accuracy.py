@@ -1,9 +1,10 @@
 """Speed against accuracy, from a table of fills (benchmarks/speed_accuracy.py writes it; no YADE
-needed): each setting's wall time, its speedup and its paired errors against the rig-speed
-reference, the Pareto front, and the chart.
+needed): each setting's cost, its speedup and its paired errors against the rig-speed reference,
+the Pareto front, the default the chart picks, and the chart.
 
   /usr/bin/python3 postproc/speed_accuracy.py DIR [--stability DIR2]
-      (DIR/fills.csv -> DIR/points.csv, DIR/speed-accuracy.png; the drag-speed sweep -> DIR2)
+      (DIR/fills.csv and DIR/step-cost.csv -> DIR/points.csv, DIR/speed-accuracy.png; the drag-speed
+      sweep -> DIR2)
 
 fills.csv holds one row per fill: material, name (the setting), seed, draft_N (mean over 600-800
 mm), fill_mass_kg (at 800 mm), wall_s and steps (the drag's), window_speed_mm_s (the drag speed at
@@ -11,7 +12,11 @@ mm), fill_mass_kg (at 800 mm), wall_s and steps (the drag's), window_speed_mm_s 
 is_reference, is_default, and the setting's columns; benchmarks/speed_accuracy.py adds the bed's
 bulk density and the largest overlaps / d (postproc.records.bed_and_overlap), not read here. A
 setting's error is the paired ratio over the seeds it shares with the reference, minus one
-(postproc.stats.paired_ratio_interval: its 95 % half width needs two seeds).
+(postproc.stats.paired_ratio_interval: its 95 % half width needs two seeds). Its cost is its
+drag's steps times the wall time of one step of its scene, measured in one run with the scenes
+alternated (step-cost.csv, benchmarks/step_cost.py), and its speedup the reference's cost over its
+own; without step-cost.csv, or for a scene it lacks, the fills' own wall times stand in
+(speedup_from says which): those ran hours or days apart, on a machine whose speed drifts.
 """
 import sys
 from pathlib import Path
@@ -29,16 +34,35 @@ from postproc.stats import paired_ratio_interval  # noqa: E402
 from yade_scripts import records, validate  # noqa: E402  (plain files, no YADE)
 
 SETTING_COLUMNS = ["preset", "speed_mm_s", "dt_safety", "kn_factor"]
-POINT_COLUMNS = ["material", "name", *SETTING_COLUMNS, "seeds", "wall_s", "speedup", "draft_error_pct", "draft_95_pct",
-                 "fill_error_pct", "fill_95_pct", "is_reference", "is_default", "on_front"]
+SCENE_COLUMNS = ["preset", "kn_factor", "dt_safety"]
+"""what sets the cost of one step (the drag speed sets only the number of steps)"""
+POINT_COLUMNS = ["material", "name", *SETTING_COLUMNS, "seeds", "wall_s", "steps", "step_s", "cost_s", "speedup",
+                 "speedup_from", "draft_error_pct", "draft_95_pct", "fill_error_pct", "fill_95_pct", "within_5pct",
+                 "is_reference", "is_default", "on_front"]
+TOLERANCE_PCT, MIN_SEEDS = 5.0, 3
+"""the default's bound on the draft and fill errors, and the paired seeds it needs (issue 32)"""
 
 
-def points(fills):
+def scene_key(material, row):
+    """Return the key of a material's scene in a row holding SCENE_COLUMNS (missing values as None)."""
+    return (material, *(None if pd.isna(row.get(c)) else row.get(c) for c in SCENE_COLUMNS))
+
+
+def step_costs(table):
+    """Return {scene_key: the median wall time of one step (s)} of a step-cost table
+    (benchmarks/step_cost.py: one row per scene, material and round)."""
+    return {scene_key(key[0], g.iloc[0]): float(g.step_s.median())
+            for key, g in table.groupby(["material", *SCENE_COLUMNS], dropna=False, sort=False)}
+
+
+def points(fills, costs=None):
     """Return one POINT_COLUMNS row per material and setting of the fills table: the mean wall time
-    of one fill, the speedup (the reference's mean wall time over the setting's), and the draft's
-    and fill's paired errors (%) against the reference's fills of the same seeds, with their 95 %
-    half widths; on_front marks the Pareto front (pareto_front)."""
-    rows = []
+    and steps of one fill's drag, its cost (steps times the one-run step cost of its scene, from
+    `costs`: step_costs), the speedup (the reference's cost over the setting's; the fills' wall
+    times where a step cost is missing), the draft's and fill's paired errors (%) against the
+    reference's fills of the same seeds with their 95 % half widths, and whether both errors are
+    within TOLERANCE_PCT over MIN_SEEDS seeds or more; on_front marks the Pareto front (pareto_front)."""
+    costs, rows = costs or {}, []
     ran = fills[fills.failure.fillna("") == ""] if "failure" in fills else fills
     for material, g in ran.groupby("material", sort=False):
         ref = g[g.is_reference]
@@ -47,12 +71,20 @@ def points(fills):
                              f"{ref.name.nunique()}")
         for name, s in g.groupby("name", sort=False):
             pairs = ref.merge(s, on="seed", suffixes=("_ref", ""))
+            step_s, ref_step_s = (costs.get(scene_key(material, x.iloc[0])) for x in (s, ref))
+            by_cost = step_s is not None and ref_step_s is not None
             row = {"material": material, "name": name, **{c: s[c].iloc[0] for c in SETTING_COLUMNS if c in s},
-                   "seeds": len(pairs), "wall_s": s.wall_s.mean(), "speedup": ref.wall_s.mean() / s.wall_s.mean(),
+                   "seeds": len(pairs), "wall_s": s.wall_s.mean(), "steps": s.steps.mean(),
+                   "step_s": step_s, "cost_s": s.steps.mean() * step_s if step_s else float("nan"),
+                   "speedup": (ref.steps.mean() * ref_step_s) / (s.steps.mean() * step_s) if by_cost
+                   else ref.wall_s.mean() / s.wall_s.mean(),
+                   "speedup_from": "step cost" if by_cost else "wall time",
                    "is_reference": bool(s.is_reference.iloc[0]), "is_default": bool(s.is_default.iloc[0])}
             for col, key in (("draft_N", "draft"), ("fill_mass_kg", "fill")):
                 r, _, half = paired_ratio_interval(pairs[f"{col}_ref"], pairs[col]) if len(pairs) else (float("nan"),) * 3
                 row[f"{key}_error_pct"], row[f"{key}_95_pct"] = 100 * (r - 1), 100 * half
+            row["within_5pct"] = bool(len(pairs) >= MIN_SEEDS and abs(row["draft_error_pct"]) <= TOLERANCE_PCT
+                                      and abs(row["fill_error_pct"]) <= TOLERANCE_PCT)
             rows.append(row)
     out = pd.DataFrame(rows)
     out["on_front"] = pareto_front(out)
@@ -61,34 +93,45 @@ def points(fills):
 
 def pareto_front(pts):
     """Return a boolean Series: a point is on its material's front when no other point of that
-    material is at least as fast and at least as accurate, and better in one. Accuracy is the
-    larger of |draft error| and |fill error|, as the default must hold both within 5 %."""
+    material is at least as fast (its speedup) and at least as accurate, and better in one. Accuracy
+    is the larger of |draft error| and |fill error|, as the default must hold both within 5 %."""
     front = pd.Series(False, index=pts.index)
     for _, g in pts.groupby("material"):
         err = pd.concat([g.draft_error_pct.abs(), g.fill_error_pct.abs()], axis=1).max(axis=1)
+        fast = g.speedup
         for i in g.index:
-            better = (g.wall_s <= g.wall_s[i]) & (err <= err[i]) & ((g.wall_s < g.wall_s[i]) | (err < err[i]))
+            better = (fast >= fast[i]) & (err <= err[i]) & ((fast > fast[i]) | (err < err[i]))
             front[i] = not better.any() and pd.notna(err[i])
     return front
+
+
+def chosen_default(pts):
+    """Return the name of the fastest setting (the smallest of its materials' speedups, the larger
+    the better) that is within_5pct for every material, or None: the default the chart picks."""
+    ok = pts.groupby("name", sort=False).agg(ok=("within_5pct", "all"), n=("material", "size"), speedup=("speedup", "min"))
+    ok = ok[ok.ok & (ok.n == pts.material.nunique())]
+    return None if ok.empty else str(ok.speedup.idxmax())
 
 
 def chart(pts, path):
     """Draw wall time (log) against the draft error, both materials, 95 % bars, each material's
     Pareto front, the reference and the default marked, and the +-5 % band."""
+    x = "cost_s" if pts.cost_s.notna().all() else "wall_s"
     fig, ax = plt.subplots(figsize=(7.5, 5))
     for (material, g), colour in zip(pts.groupby("material", sort=False), ("C0", "C3", "C2", "C1")):
-        ax.errorbar(g.wall_s, g.draft_error_pct, yerr=g.draft_95_pct.fillna(0), fmt="o", color=colour, capsize=3,
+        ax.errorbar(g[x], g.draft_error_pct, yerr=g.draft_95_pct.fillna(0), fmt="o", color=colour, capsize=3,
                     label=material)
-        f = g[g.on_front].sort_values("wall_s")
-        ax.plot(f.wall_s, f.draft_error_pct, "-", color=colour, lw=1, alpha=0.7)
+        f = g[g.on_front].sort_values(x)
+        ax.plot(f[x], f.draft_error_pct, "-", color=colour, lw=1, alpha=0.7)
         for _, r in g.iterrows():
-            ax.annotate(r["name"], (r.wall_s, r.draft_error_pct), textcoords="offset points", xytext=(4, 3), fontsize=7)
+            ax.annotate(r["name"], (r[x], r.draft_error_pct), textcoords="offset points", xytext=(4, 3), fontsize=7)
         for flag, marker, label in (("is_reference", "*", "reference"), ("is_default", "D", "default")):
             m = g[g[flag]]
-            ax.plot(m.wall_s, m.draft_error_pct, marker, ms=14, mfc="none", color=colour, label=f"{material}: {label}")
+            ax.plot(m[x], m.draft_error_pct, marker, ms=14, mfc="none", color=colour, label=f"{material}: {label}")
     ax.axhspan(-5, 5, color="g", alpha=0.1, label="+-5 %")
     ax.set_xscale("log")
-    ax.set(xlabel="wall time of one fill (s, log)", ylabel="draft error against the rig-speed reference (%, 95 %)",
+    ax.set(xlabel="one fill's drag: steps x one step's wall time measured in one run (s, log)" if x == "cost_s"
+           else "wall time of one fill's drag (s, log)", ylabel="draft error against the rig-speed reference (%, 95 %)",
            title="Speed against accuracy (lines: Pareto front in the larger of the draft and fill errors)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
@@ -140,7 +183,8 @@ def rebuild(folder, stability_dir=None):
     limits (postproc/stability.py); return the points."""
     folder = Path(folder)
     fills = pd.read_csv(folder / "fills.csv")
-    pts = points(fills)
+    costs = step_costs(pd.read_csv(folder / "step-cost.csv")) if (folder / "step-cost.csv").is_file() else None
+    pts = points(fills, costs)
     records.atomic_write_text(folder / "points.csv", pts.to_csv(index=False))
     chart(pts, folder / "speed-accuracy.png")
     if stability_dir is not None:
@@ -157,7 +201,9 @@ def main():
     args = ap.parse_args()
     if not (Path(args.folder) / "fills.csv").is_file():
         raise validate.InputError(f"folder: {args.folder} holds no fills.csv")
-    print(rebuild(args.folder, args.stability).round(2).to_string(index=False))
+    pts = rebuild(args.folder, args.stability)
+    print(pts.round(2).to_string(index=False))
+    print(f"the chart's default: {chosen_default(pts) or f'none within {TOLERANCE_PCT:g} % over {MIN_SEEDS} seeds'}")
     return 0
 
 

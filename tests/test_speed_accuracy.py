@@ -16,6 +16,8 @@ from yade_scripts.validate import InputError
 
 SETTINGS = {  # name: (wall time of a fill in s, draft gain, fill gain)
     "rig": (1000.0, 1.00, 1.00), "fast": (100.0, 1.20, 1.10), "mid": (300.0, 1.04, 1.01), "slow-bad": (500.0, 1.30, 1.00)}
+STEPS = {"rig": 100_000, "fast": 10_000, "mid": 30_000, "slow-bad": 50_000}
+KN = {"fast": 0.25}  # fast's scene is softer: a step of it costs its own
 
 
 def fills():
@@ -25,8 +27,9 @@ def fills():
             for seed in (1, 2, 3):
                 noise = {1: -0.01, 2: 0.0, 3: 0.01}[seed] if name == "mid" else 0.0
                 rows.append(dict(material=material, name=name, seed=seed, preset="default", speed_mm_s=None,
-                                 dt_safety=None, kn_factor=None, draft_N=scale * (20 + seed) * (g_draft + noise),
-                                 fill_mass_kg=2.0 * g_fill, wall_s=wall * scale, is_reference=name == "rig",
+                                 dt_safety=None, kn_factor=KN.get(name), draft_N=scale * (20 + seed) * (g_draft + noise),
+                                 fill_mass_kg=2.0 * g_fill, wall_s=wall * scale, steps=STEPS[name],
+                                 is_reference=name == "rig",
                                  is_default=name == "mid"))
     return pd.DataFrame(rows)
 
@@ -46,6 +49,41 @@ def test_points_are_paired_errors_and_speedups():
     assert mid.is_default and not mid.is_reference
 
 
+def step_cost_table():
+    """Two rounds per scene and material: the default scene's step 10 ms, the softer one's 8 ms
+    (medians; the second round of each 10 % slower, as a drifting machine makes it)."""
+    rows = []
+    for material in ("corn-no-rolling", "corn-rolling"):
+        for kn, step_s in ((None, 0.010), (0.25, 0.008)):
+            for rnd, drift in ((1, 1.0), (2, 1.1), (3, 1.0)):
+                rows.append(dict(material=material, preset="default", kn_factor=kn, dt_safety=None, settings="x",
+                                 round=rnd, steps=1000, wall_s=10 * step_s * drift, step_s=step_s * drift))
+    return pd.DataFrame(rows)
+
+
+def test_the_speedup_is_read_from_the_one_run_step_costs():
+    costs = speed_accuracy.step_costs(step_cost_table())
+    assert costs[("corn-rolling", "default", 0.25, None)] == pytest.approx(0.008)
+    pts = speed_accuracy.points(fills(), costs).set_index(["material", "name"])
+    fast, mid = pts.loc["corn-rolling", "fast"], pts.loc["corn-rolling", "mid"]
+    assert fast.speedup == pytest.approx(100_000 * 0.010 / (10_000 * 0.008)) and fast.speedup_from == "step cost"
+    assert mid.speedup == pytest.approx(100_000 / 30_000) and mid.cost_s == pytest.approx(30_000 * 0.010)
+    lost = speed_accuracy.step_costs(step_cost_table().query("kn_factor != 0.25"))  # no cost of fast's scene
+    fast = speed_accuracy.points(fills(), lost).set_index(["material", "name"]).loc["corn-rolling", "fast"]
+    assert fast.speedup_from == "wall time" and fast.speedup == pytest.approx(10.0)
+
+
+def test_the_default_is_the_fastest_setting_within_5_pct_for_both_materials():
+    costs = speed_accuracy.step_costs(step_cost_table())
+    pts = speed_accuracy.points(fills(), costs)
+    assert set(pts[pts.within_5pct].name) == {"rig", "mid"}  # fast is 20 % off, slow-bad 30 %
+    assert speed_accuracy.chosen_default(pts) == "mid"
+    two_seeds = fills().query("not (name == 'mid' and seed == 3)")  # 2 paired seeds are not enough
+    assert speed_accuracy.chosen_default(speed_accuracy.points(two_seeds, costs)) == "rig"
+    one_material = fills().query("not (name == 'mid' and material == 'corn-rolling')")
+    assert speed_accuracy.chosen_default(speed_accuracy.points(one_material, costs)) == "rig"
+
+
 def test_the_pareto_front_leaves_out_a_slower_and_worse_setting():
     pts = speed_accuracy.points(fills())
     front = set(pts[pts.on_front & (pts.material == "corn-no-rolling")].name)
@@ -61,9 +99,13 @@ def test_one_reference_per_material():
 
 def test_rebuild_from_the_folder(tmp_path):
     fills().to_csv(tmp_path / "fills.csv", index=False)
+    step_cost_table().to_csv(tmp_path / "step-cost.csv", index=False)
     res = run_script([ROOT / "postproc/speed_accuracy.py", tmp_path], tmp_path)
     assert res.returncode == 0, res.stderr
-    assert len(pd.read_csv(tmp_path / "points.csv")) == 8 and (tmp_path / "speed-accuracy.png").stat().st_size > 10_000
+    assert "the chart's default: mid" in res.stdout
+    pts = pd.read_csv(tmp_path / "points.csv")
+    assert (pts.speedup_from == "step cost").all() and pts.query("name == 'fast'").speedup.iloc[0] == pytest.approx(12.5)
+    assert len(pts) == 8 and (tmp_path / "speed-accuracy.png").stat().st_size > 10_000
     res = run_script([ROOT / "postproc/speed_accuracy.py", tmp_path / "none"], tmp_path)
     assert res.returncode == 2 and "holds no fills.csv" in res.stderr
 
@@ -167,3 +209,19 @@ def test_every_setting_makes_a_valid_fill(tmp_path):
     for base in bench.MATERIALS:
         names = {n: batch.run_name(**bench.job(s, n, base, 1, tmp_path)) for n, s in cfg["setting"].items()}
         assert len(set(names.values())) == len(names), names
+
+
+def test_the_step_cost_benchmark_times_each_scene_once_per_round():
+    from benchmarks import step_cost
+    cfg = bench.load_settings(ROOT / "benchmarks/speed_accuracy.toml")
+    scenes = step_cost.scenes(cfg, ["rig", "default", "v50", "kn4", "v50-kn4", "dt16", "d20"])
+    assert scenes == {("default", None, None): ["rig", "default", "v50"], ("default", 0.25, None): ["kn4", "v50-kn4"],
+                      ("default", None, 1.6): ["dt16"], ("coarse-20", 2.0, None): ["d20"]}
+
+
+def test_the_step_cost_benchmark_refuses_bad_input(tmp_path):
+    for args, field in ((["--rounds", "0", "--only", "rig"], "--rounds"), (["--only", "nope"], "--only"),
+                        ([], "--only")):
+        res = run_script([ROOT / "benchmarks/step_cost.py", *args, "--out", tmp_path / "out"], tmp_path)
+        assert res.returncode == 2 and res.stderr.strip().startswith(f"error: {field}:"), res.stderr
+        assert not (tmp_path / "out").exists()
