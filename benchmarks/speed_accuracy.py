@@ -164,7 +164,7 @@ def main():
                                f"in {args.reference_runs}: no error can be paired")
     out.mkdir(parents=True, exist_ok=True)
     records.atomic_write_text(out / "fills.csv", pd.DataFrame(rows).to_csv(index=False))
-    print(speed_accuracy.rebuild(out, args.stability).round(2).to_string(index=False))
+    print(speed_accuracy.summary(speed_accuracy.rebuild(out, args.stability)))
     return 0
 
 

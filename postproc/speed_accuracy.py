@@ -113,6 +113,12 @@ def chosen_default(pts):
     return None if ok.empty else str(ok.speedup.idxmax())
 
 
+def summary(pts):
+    """Return the points as a text table and the default the chart picks."""
+    pick = chosen_default(pts) or f"none within {TOLERANCE_PCT:g} % over {MIN_SEEDS} seeds for every material"
+    return f"{pts.round(2).to_string(index=False)}\nthe chart's default: {pick}"
+
+
 def chart(pts, path):
     """Draw wall time (log) against the draft error, both materials, 95 % bars, each material's
     Pareto front, the reference and the default marked, and the +-5 % band."""
@@ -201,9 +207,7 @@ def main():
     args = ap.parse_args()
     if not (Path(args.folder) / "fills.csv").is_file():
         raise validate.InputError(f"folder: {args.folder} holds no fills.csv")
-    pts = rebuild(args.folder, args.stability)
-    print(pts.round(2).to_string(index=False))
-    print(f"the chart's default: {chosen_default(pts) or f'none within {TOLERANCE_PCT:g} % over {MIN_SEEDS} seeds'}")
+    print(summary(rebuild(args.folder, args.stability)))
     return 0
 
 
