@@ -33,15 +33,16 @@ def load_fill(folder):
 
 
 def bed_and_overlap(folder):
-    """Return a complete fill's bed bulk density (kg/m3) and the largest mean and 99th-percentile
-    overlap / d over its overlap.csv, in the scene and near the tooth (nan where a fill made before
-    overlap.csv, or before its tooth columns, has none)."""
+    """Return a complete fill's bed bulk density (kg/m3) and settled surface (mm above the floor),
+    and the largest mean and 99th-percentile overlap / d over its overlap.csv, in the scene and near
+    the tooth (nan where a fill made before overlap.csv, or before its tooth columns, has none)."""
     meta = read_meta(folder)
     try:
         ov = read_table(folder, "overlap.csv")
     except FileNotFoundError:
         ov = pd.DataFrame(columns=["mean_overlap_d", "p99_overlap_d"], dtype=float)
-    return dict(bulk_density_kg_m3=meta["bed"]["bulk_density_kg_m3"], mean_overlap_d=ov.mean_overlap_d.max(),
+    return dict(bulk_density_kg_m3=meta["bed"]["bulk_density_kg_m3"], bed_surface_mm=1e3 * meta["bed"]["surface_m"],
+                mean_overlap_d=ov.mean_overlap_d.max(),
                 p99_overlap_d=ov.p99_overlap_d.max(),
                 tooth_p99_overlap_d=ov.get("tooth_p99_overlap_d", pd.Series(dtype=float)).max())
 

@@ -183,11 +183,11 @@ def test_a_fill_row_reads_the_committed_default_fill():
 
 def test_bed_and_overlap_takes_the_largest_overlaps_of_a_fill(tmp_path):
     import json
-    (tmp_path / "meta.json").write_text(json.dumps({"complete": True, "bed": {"bulk_density_kg_m3": 776.5}}))
+    (tmp_path / "meta.json").write_text(json.dumps({"complete": True, "bed": {"bulk_density_kg_m3": 776.5, "surface_m": 0.4625}}))
     pd.DataFrame(dict(disp_mm=[10, 20, 30], mean_overlap_d=[1e-4, 3e-4, 2e-4], p99_overlap_d=[1e-3, 2e-3, 4e-3],
                       tooth_p99_overlap_d=[5e-3, 1e-3, 2e-3])).to_csv(tmp_path / "overlap.csv", index=False)
     got = bed_and_overlap(tmp_path)
-    assert got == dict(bulk_density_kg_m3=776.5, mean_overlap_d=3e-4, p99_overlap_d=4e-3, tooth_p99_overlap_d=5e-3)
+    assert got == dict(bulk_density_kg_m3=776.5, bed_surface_mm=462.5, mean_overlap_d=3e-4, p99_overlap_d=4e-3, tooth_p99_overlap_d=5e-3)
 
 
 def test_the_window_speed_is_the_speed_step_s_second():
