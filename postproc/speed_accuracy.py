@@ -10,10 +10,9 @@ fills.csv holds one row per fill: material, name (the setting), seed, draft_N (m
 mm), fill_mass_kg (at 800 mm), wall_s and steps (the drag's), window_speed_mm_s (the drag speed at
 600 mm), failure ("" if it ran; postproc/stability.failure's text if not, and nothing read),
 is_reference, is_default, and the setting's columns; benchmarks/speed_accuracy.py adds the bed's
-bulk density and settled surface and the largest overlaps / d (postproc.records.bed_and_overlap), not
-read here. A
-setting's error is the paired ratio over the seeds it shares with the reference, minus one
-(postproc.stats.paired_ratio_interval: its 95 % half width needs two seeds). Its cost is its
+bulk density and settled surface and the largest overlaps / d (postproc.records.bed_and_overlap),
+not read here. A setting's error is the paired ratio over the seeds it shares with the reference,
+minus one (postproc.stats.paired_ratio_interval: its 95 % half width needs two seeds). Its cost is its
 drag's steps times the wall time of one step of its scene, measured in one run with the scenes
 alternated (step-cost.csv, benchmarks/step_cost.py), and its speedup the reference's cost over its
 own; without step-cost.csv, or for a scene it lacks, the fills' own wall times stand in
