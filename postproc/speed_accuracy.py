@@ -120,8 +120,9 @@ def summary(pts):
 
 
 def chart(pts, path):
-    """Draw wall time (log) against the draft error, both materials, 95 % bars, each material's
-    Pareto front, the reference and the default marked, and the +-5 % band."""
+    """Draw the cost of one fill (log; the fills' wall times if a step cost is missing) against the
+    draft error, both materials, 95 % bars, each material's Pareto front, the reference and the
+    default marked, and the +-5 % band."""
     x = "cost_s" if pts.cost_s.notna().all() else "wall_s"
     fig, ax = plt.subplots(figsize=(7.5, 5))
     for (material, g), colour in zip(pts.groupby("material", sort=False), ("C0", "C3", "C2", "C1")):
