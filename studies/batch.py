@@ -103,7 +103,7 @@ def fill(run, args):
     raises a RuntimeError with the last line of its log (the other fills of the batch run on)."""
     run = Path(run)
     run.parent.mkdir(parents=True, exist_ok=True)
-    with open(run.with_suffix(".lock"), "w") as lock:
+    with open(engine.beside(run, ".lock"), "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         try:
             records.read_meta(run)
@@ -115,7 +115,7 @@ def fill(run, args):
         extra = ["--resume"] if (run / "checkpoint.json").exists() else (["--force"] if run.exists() else [])
         cmd = engine.WITH_PARENT + ["/usr/bin/python3", str(ROOT / "studies/fill.py"), *map(str, args), "--out",
                                     str(run)] + extra
-        log = run.with_suffix(".log")
+        log = engine.beside(run, ".log")
         with open(log, "a") as out:
             code = subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT).returncode
         if code:

@@ -168,6 +168,14 @@ def _on_cluster(tasks, where, say):
         return dask.compute(*tasks, scheduler=client)
 
 
+def beside(folder, suffix):
+    """Return the file named as `folder` plus `suffix` (its .log, its .lock) in the same parent. Not
+    Path.with_suffix: a run name such as "corn-kn-factor-0.25-s1" holds dots, and would share
+    "corn-kn-factor-0.log" with every other run whose name starts so."""
+    folder = Path(folder)
+    return folder.parent / f"{folder.name}{suffix}"
+
+
 def run_process(cmd, log, cwd=None, env=None):
     """A task: run `cmd` in `cwd` with `env` added to the environment, its output (stdout and stderr)
     to the file `log`; return dict(exit, seconds, host)."""
@@ -194,7 +202,7 @@ def stored_test(script, material, seed, folder, extra=(), same=()):
         pass
     folder = Path(folder)
     folder.parent.mkdir(parents=True, exist_ok=True)
-    log = folder.parent / f"{folder.name}.log"  # not with_suffix: a name such as "rate-0.05-s1" holds dots
+    log = beside(folder, ".log")
     res = run_process(["/usr/bin/python3", str(script), "--material", str(material), "--out", str(folder),
                        "--seed", str(seed), "--force", *map(str, extra)], log)
     if res["exit"]:

@@ -87,7 +87,7 @@ def run(seeds, runs, density_factor=1.0, where=None):
         try:
             rows[s] = features(folder)
         except IncompleteRecord:
-            if BED_REFUSED not in folder.with_suffix(".log").read_text():
+            if BED_REFUSED not in engine.beside(folder, ".log").read_text():
                 raise
             refused.append(s)
     return pd.DataFrame(rows).T.rename_axis("seed"), refused

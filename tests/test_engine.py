@@ -103,7 +103,7 @@ def test_fills_survive_a_killed_worker_on_a_loopback_cluster_with_the_records_of
         killer.join()
     assert said, "no fill was caught between its first checkpoint and its end"
     assert not said["fill"].is_running() or said["fill"].status() == psutil.STATUS_ZOMBIE  # died with its worker
-    log = said["run"].with_suffix(".log").read_text()
+    log = engine.beside(said["run"], ".log").read_text()
     assert "resumed at" in log, log[-2000:]
     for seed in JOBS:
         assert cut[seed].name == ref[seed].name

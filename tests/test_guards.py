@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from studies import batch
+from studies import batch, engine
 from yade_scripts import guards, materials
 from tests.conftest import ROOT, run_script
 from tests.test_dissipation import disc, plain_material, scene
@@ -56,7 +56,7 @@ def test_a_time_step_too_large_stops_the_fill_and_keeps_the_checkpoint(tmp_path)
     run = tmp_path / "run"
     with pytest.raises(RuntimeError, match="stopped at 62 mm: kinetic energy"):
         batch.fill(run, batch.fill_args("quick", dt_safety=2.4))
-    assert not run.with_suffix(".log").exists()
+    assert not engine.beside(run, ".log").exists()
 
 
 def test_a_contact_stiffness_too_low_stops_the_fill(tmp_path):

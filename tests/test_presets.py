@@ -117,3 +117,14 @@ def test_a_failing_fill_is_one_error_naming_its_log(tmp_path):
     with pytest.raises(RuntimeError, match=r"fill bad failed \(exit 2; .*bad\.log\): error: --speed: -5\.0 is out of range"):
         batch.fill(tmp_path / "bad", ["--preset", "quick", "--speed", "-5", "--no-figures"])
     assert not (tmp_path / "bad").exists()
+
+
+def test_runs_whose_names_differ_after_a_dot_have_their_own_log_and_lock(tmp_path):
+    """batch.fill's log and lock are the run's name plus .log / .lock: Path.with_suffix made the kn
+    x 0.25 and x 0.0625 fills of one material share one log and one lock, so that one waited."""
+    from studies import batch
+    for name in ("corn-kn-factor-0.25-s1-x", "corn-kn-factor-0.0625-s1-x"):
+        with pytest.raises(RuntimeError, match=rf"{name}\.log"):
+            batch.fill(tmp_path / name, ["--preset", "quick", "--speed", "-5", "--no-figures"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["corn-kn-factor-0.0625-s1-x.lock", "corn-kn-factor-0.0625-s1-x.log",
+                                                          "corn-kn-factor-0.25-s1-x.lock", "corn-kn-factor-0.25-s1-x.log"]
