@@ -1,6 +1,6 @@
 """Speed against accuracy (benchmark, not a test): runs every setting of a settings file for both
-calibrated materials on its seeds, then tables and charts each setting's wall time against its
-paired error from the rig-speed reference.
+calibrated materials on its seeds, then tables and charts each setting's cost against its paired
+error from the rig-speed reference, and prints the default the chart picks.
 
   /usr/bin/python3 benchmarks/speed_accuracy.py [--settings benchmarks/speed_accuracy.toml] [--only NAME ...]
                                                 [--seeds 1 2] [--runs DIR] [--out benchmarks/results/speed-accuracy]
@@ -16,9 +16,10 @@ materials of a seed together: a queue that starts its most needed fills first), 
 is reported and left out. A setting's keep_at_mm keeps those checkpoints of its fills
 (studies/fill.py --keep-at; the reference's 550 mm, where its 5 mm/s continuations start). Writes
 <out>/fills.csv from the records of every complete fill of every setting (the mean draft over
-600-800 mm, the fill at 800 mm, the drag's wall time, which two fills side by side on this machine
-share), then points.csv and speed-accuracy.png from it (postproc/speed_accuracy.py, which rebuilds
-them alone), and the drag-speed sweep of the settings that change the reference's drag speed only:
+600-800 mm, the fill at 800 mm, the drag's steps and wall time), then points.csv and
+speed-accuracy.png from it and from <out>/step-cost.csv, the one-run step times of
+benchmarks/step_cost.py that give the speedups (postproc/speed_accuracy.py, which rebuilds them
+alone), and the drag-speed sweep of the settings that change the reference's drag speed only:
 <stability>/drag-speed-mm_s-<material>.csv, which postproc/stability.py charts and reads for the
 speed past which the draft is no longer within 5 % of the rig's (its limits.csv). A fill that failed
 (a guard stopped it, its bed was refused, it raised) is a row with its failure.
@@ -32,7 +33,7 @@ sys.path.insert(0, str(ROOT))
 import pandas as pd  # noqa: E402
 
 from postproc import speed_accuracy, stability  # noqa: E402
-from postproc.records import bed_and_overlap, load_fill, row_at, windowed_mean  # noqa: E402
+from postproc.records import bed_and_overlap, drag_steps_and_wall, load_fill, row_at, windowed_mean  # noqa: E402
 from studies import batch, engine, variants  # noqa: E402
 from yade_scripts import materials, records, validate  # noqa: E402
 from yade_scripts.fill import check_keep_at, load_config, speed_at  # noqa: E402
@@ -92,24 +93,23 @@ def queue(names, seeds):
 
 def fill_row(folder):
     """Return what the chart reads of a complete fill's records: draft_N (mean over 600-800 mm),
-    fill_mass_kg (at 800 mm), wall_s and steps, the drag's wall time and steps (from its first
-    sample to its last, as batch.result_row takes them: a bed built or loaded before the drag is not
-    the setting's cost), and the bed's density and the largest overlaps (postproc.records.bed_and_overlap:
+    fill_mass_kg (at 800 mm), wall_s and steps (the drag's: postproc.records.drag_steps_and_wall),
+    and the bed's density and surface and the largest overlaps (postproc.records.bed_and_overlap:
     what a softer contact does to the bed and at the tooth)."""
     _, force = load_fill(folder)
-    first, last = force.iloc[0], force.iloc[-1]
+    steps, wall = drag_steps_and_wall(force)
     return dict(draft_N=windowed_mean(force, "draft_N", *WINDOW_MM),
-                fill_mass_kg=float(row_at(force, FILL_AT_MM).fill_mass_kg),
-                wall_s=float(last.wall_s - first.wall_s), steps=int(last.steps - first.steps),
+                fill_mass_kg=float(row_at(force, FILL_AT_MM).fill_mass_kg), wall_s=wall, steps=steps,
                 **bed_and_overlap(folder), run=Path(folder).name)
 
 
-def window_speed_mm_s(setting):
-    """Return a setting's drag speed (mm/s) where the draft's window starts (a speed step's second speed)."""
+def speed_mm_s_at(setting, at_mm=WINDOW_MM[0]):
+    """Return a setting's drag speed (mm/s) at displacement at_mm (by default where the draft's
+    window starts: a speed step's second speed)."""
     motion = load_config(setting["preset"])["motion"]
     if "speed_mm_s" in setting:
         motion["speed_m_s"] = setting["speed_mm_s"] / 1e3
-    return 1e3 * speed_at(motion, WINDOW_MM[0] / 1e3)
+    return 1e3 * speed_at(motion, at_mm / 1e3)
 
 
 def main():
@@ -144,7 +144,7 @@ def main():
             for n, setting in cfg["setting"].items()}
     failed = dict(zip(todo, engine.run([(_run, store[k], batch.fill_args(**jobs[k]) + keep[k[0]]) for k in todo],
                                        batch.where(args))))
-    rows, window_speeds = [], {n: window_speed_mm_s(setting) for n, setting in cfg["setting"].items()}
+    rows, window_speeds = [], {n: speed_mm_s_at(setting) for n, setting in cfg["setting"].items()}
     for (n, base, s), folder in store.items():
         note = failed.get((n, base, s), "")
         if complete(folder):

@@ -5,7 +5,7 @@ import pandas as pd
 
 from yade_scripts.records import IncompleteRecord, read_meta
 
-__all__ = ["IncompleteRecord", "read_meta", "load_fill", "bed_and_overlap", "table_path", "read_table", "windowed_mean",
+__all__ = ["IncompleteRecord", "read_meta", "load_fill", "bed_and_overlap", "drag_steps_and_wall", "table_path", "read_table", "windowed_mean",
            "row_at", "drag_label"]
 
 
@@ -45,6 +45,13 @@ def bed_and_overlap(folder):
                 mean_overlap_d=ov.mean_overlap_d.max(),
                 p99_overlap_d=ov.p99_overlap_d.max(),
                 tooth_p99_overlap_d=ov.get("tooth_p99_overlap_d", pd.Series(dtype=float)).max())
+
+
+def drag_steps_and_wall(force):
+    """Return (steps, wall_s) of a fill's drag, from its first force sample to its last: the steps
+    and time spent on the bed before the drag are not the drag's."""
+    first, last = force.iloc[0], force.iloc[-1]
+    return int(last.steps - first.steps), float(last.wall_s - first.wall_s)
 
 
 def windowed_mean(force, column, lo_mm, hi_mm):

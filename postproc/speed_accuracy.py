@@ -12,11 +12,12 @@ mm), fill_mass_kg (at 800 mm), wall_s and steps (the drag's), window_speed_mm_s 
 is_reference, is_default, and the setting's columns; benchmarks/speed_accuracy.py adds the bed's
 bulk density and settled surface and the largest overlaps / d (postproc.records.bed_and_overlap),
 not read here. A setting's error is the paired ratio over the seeds it shares with the reference,
-minus one (postproc.stats.paired_ratio_interval: its 95 % half width needs two seeds). Its cost is its
-drag's steps times the wall time of one step of its scene, measured in one run with the scenes
+minus one (postproc.stats.paired_ratio_interval: its 95 % half width needs two seeds). Its cost is
+its drag's steps times the wall time of one of its steps, measured in one run with the settings
 alternated (step-cost.csv, benchmarks/step_cost.py), and its speedup the reference's cost over its
-own; without step-cost.csv, or for a scene it lacks, the fills' own wall times stand in
-(speedup_from says which): those ran hours or days apart, on a machine whose speed drifts.
+own. Without step-cost.csv, or if it lacks a setting of the table, every speedup is the ratio of
+the fills' own wall times instead (speedup_from says which): those ran hours or days apart, on a
+machine whose speed drifts.
 """
 import sys
 from pathlib import Path
@@ -34,8 +35,6 @@ from postproc.stats import paired_ratio_interval  # noqa: E402
 from yade_scripts import records, validate  # noqa: E402  (plain files, no YADE)
 
 SETTING_COLUMNS = ["preset", "speed_mm_s", "dt_safety", "kn_factor"]
-SCENE_COLUMNS = ["preset", "kn_factor", "dt_safety"]
-"""what sets the cost of one step (the drag speed sets only the number of steps)"""
 POINT_COLUMNS = ["material", "name", *SETTING_COLUMNS, "seeds", "wall_s", "steps", "step_s", "cost_s", "speedup",
                  "speedup_from", "draft_error_pct", "draft_95_pct", "fill_error_pct", "fill_95_pct", "within_5pct",
                  "is_reference", "is_default", "on_front"]
@@ -43,27 +42,23 @@ TOLERANCE_PCT, MIN_SEEDS = 5.0, 3
 """the default's bound on the draft and fill errors, and the paired seeds it needs (issue 32)"""
 
 
-def scene_key(material, row):
-    """Return the key of a material's scene in a row holding SCENE_COLUMNS (missing values as None)."""
-    return (material, *(None if pd.isna(row.get(c)) else row.get(c) for c in SCENE_COLUMNS))
-
-
 def step_costs(table):
-    """Return {scene_key: the median wall time of one step (s)} of a step-cost table
-    (benchmarks/step_cost.py: one row per scene, material and round)."""
-    return {scene_key(key[0], g.iloc[0]): float(g.step_s.median())
-            for key, g in table.groupby(["material", *SCENE_COLUMNS], dropna=False, sort=False)}
+    """Return {(material, setting name): the median wall time of one step (s)} of a step-cost table
+    (benchmarks/step_cost.py: one row per setting, material and round)."""
+    return {key: float(g.step_s.median()) for key, g in table.groupby(["material", "name"], sort=False)}
 
 
 def points(fills, costs=None):
     """Return one POINT_COLUMNS row per material and setting of the fills table: the mean wall time
-    and steps of one fill's drag, its cost (steps times the one-run step cost of its scene, from
-    `costs`: step_costs), the speedup (the reference's cost over the setting's; the fills' wall
-    times where a step cost is missing), the draft's and fill's paired errors (%) against the
-    reference's fills of the same seeds with their 95 % half widths, and whether both errors are
-    within TOLERANCE_PCT over MIN_SEEDS seeds or more; on_front marks the Pareto front (pareto_front)."""
-    costs, rows = costs or {}, []
+    and steps of one fill's drag, its cost (steps times its one-run step time, from `costs`:
+    step_costs), the speedup (the reference's cost over the setting's; the ratio of the fills' wall
+    times for every setting if `costs` lacks one), the draft's and fill's paired errors (%) against
+    the reference's fills of the same seeds with their 95 % half widths, and whether both errors
+    are within TOLERANCE_PCT over MIN_SEEDS seeds or more; on_front marks the Pareto front."""
+    rows = []
     ran = fills[fills.failure.fillna("") == ""] if "failure" in fills else fills
+    costs = costs or {}
+    by_cost = all(key in costs for key in zip(ran.material, ran.name))
     for material, g in ran.groupby("material", sort=False):
         ref = g[g.is_reference]
         if ref.name.nunique() != 1:
@@ -71,13 +66,14 @@ def points(fills, costs=None):
                              f"{ref.name.nunique()}")
         for name, s in g.groupby("name", sort=False):
             pairs = ref.merge(s, on="seed", suffixes=("_ref", ""))
-            step_s, ref_step_s = (costs.get(scene_key(material, x.iloc[0])) for x in (s, ref))
-            by_cost = step_s is not None and ref_step_s is not None
+            if by_cost:
+                step_s, cost = costs[material, name], s.steps.mean() * costs[material, name]
+                speedup = ref.steps.mean() * costs[material, ref.name.iloc[0]] / cost
+            else:
+                step_s, cost, speedup = float("nan"), float("nan"), ref.wall_s.mean() / s.wall_s.mean()
             row = {"material": material, "name": name, **{c: s[c].iloc[0] for c in SETTING_COLUMNS if c in s},
-                   "seeds": len(pairs), "wall_s": s.wall_s.mean(), "steps": s.steps.mean(),
-                   "step_s": step_s, "cost_s": s.steps.mean() * step_s if step_s else float("nan"),
-                   "speedup": (ref.steps.mean() * ref_step_s) / (s.steps.mean() * step_s) if by_cost
-                   else ref.wall_s.mean() / s.wall_s.mean(),
+                   "seeds": len(pairs), "wall_s": s.wall_s.mean(), "steps": s.steps.mean(), "step_s": step_s,
+                   "cost_s": cost, "speedup": speedup,
                    "speedup_from": "step cost" if by_cost else "wall time",
                    "is_reference": bool(s.is_reference.iloc[0]), "is_default": bool(s.is_default.iloc[0])}
             for col, key in (("draft_N", "draft"), ("fill_mass_kg", "fill")):
@@ -106,8 +102,10 @@ def pareto_front(pts):
 
 
 def chosen_default(pts):
-    """Return the name of the fastest setting (the smallest of its materials' speedups, the larger
-    the better) that is within_5pct for every material, or None: the default the chart picks."""
+    """Return the name of the fastest setting other than the reference (the smallest of its
+    materials' speedups, the larger the better) that is within_5pct for every material, or None:
+    the default the chart picks."""
+    pts = pts[~pts.is_reference]
     ok = pts.groupby("name", sort=False).agg(ok=("within_5pct", "all"), n=("material", "size"), speedup=("speedup", "min"))
     ok = ok[ok.ok & (ok.n == pts.material.nunique())]
     return None if ok.empty else str(ok.speedup.idxmax())
@@ -116,14 +114,14 @@ def chosen_default(pts):
 def summary(pts):
     """Return the points as a text table and the default the chart picks."""
     pick = chosen_default(pts) or f"none within {TOLERANCE_PCT:g} % over {MIN_SEEDS} seeds for every material"
-    return f"{pts.round(2).to_string(index=False)}\nthe chart's default: {pick}"
+    return f"{pts.to_string(index=False, float_format=lambda x: f'{x:.4g}')}\nthe chart's default: {pick}"
 
 
 def chart(pts, path):
     """Draw the cost of one fill (log; the fills' wall times if a step cost is missing) against the
     draft error, both materials, 95 % bars, each material's Pareto front, the reference and the
     default marked, and the +-5 % band."""
-    x = "cost_s" if pts.cost_s.notna().all() else "wall_s"
+    x = "wall_s" if (pts.speedup_from == "wall time").any() else "cost_s"
     fig, ax = plt.subplots(figsize=(7.5, 5))
     for (material, g), colour in zip(pts.groupby("material", sort=False), ("C0", "C3", "C2", "C1")):
         ax.errorbar(g[x], g.draft_error_pct, yerr=g.draft_95_pct.fillna(0), fmt="o", color=colour, capsize=3,

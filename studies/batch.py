@@ -129,7 +129,7 @@ def result_row(job, runs=FILLS):
     the drag's steps and wall time, the mean draft (N) over the record's summary window, the fill
     (kg), the run folder; a fill that stopped (one that went unstable says so) gives stable=False
     and the last line of its log in `note`."""
-    from postproc.records import load_fill, windowed_mean
+    from postproc.records import drag_steps_and_wall, load_fill, windowed_mean
     row = dict(seed=job["seed"])
     folder = Path(runs) / run_name(**job)
     try:
@@ -138,9 +138,9 @@ def result_row(job, runs=FILLS):
         return dict(row, stable=False, note=str(e)[-160:])
     meta, force = load_fill(folder)
     lo, hi = meta["summary"]["window_mm"]
-    first, last = force.iloc[0], force.iloc[-1]  # from the first sample on: the bed's steps and time are not the drag's
-    return dict(row, stable=True, dt_s=meta["dt_s"], drag_steps=int(last.steps - first.steps),
-                drag_wall_s=float(last.wall_s - first.wall_s), draft_N=windowed_mean(force, "draft_N", lo, hi),
+    steps, wall = drag_steps_and_wall(force)
+    return dict(row, stable=True, dt_s=meta["dt_s"], drag_steps=steps, drag_wall_s=wall,
+                draft_N=windowed_mean(force, "draft_N", lo, hi),
                 fill_mass_kg=meta["summary"]["fill_mass_kg"], window_mm=f"{lo:g}-{hi:g}", run=folder.name, note="")
 
 

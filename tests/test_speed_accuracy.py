@@ -17,7 +17,6 @@ from yade_scripts.validate import InputError
 SETTINGS = {  # name: (wall time of a fill in s, draft gain, fill gain)
     "rig": (1000.0, 1.00, 1.00), "fast": (100.0, 1.20, 1.10), "mid": (300.0, 1.04, 1.01), "slow-bad": (500.0, 1.30, 1.00)}
 STEPS = {"rig": 100_000, "fast": 10_000, "mid": 30_000, "slow-bad": 50_000}
-KN = {"fast": 0.25}  # fast's scene is softer: a step of it costs its own
 
 
 def fills():
@@ -27,7 +26,7 @@ def fills():
             for seed in (1, 2, 3):
                 noise = {1: -0.01, 2: 0.0, 3: 0.01}[seed] if name == "mid" else 0.0
                 rows.append(dict(material=material, name=name, seed=seed, preset="default", speed_mm_s=None,
-                                 dt_safety=None, kn_factor=KN.get(name), draft_N=scale * (20 + seed) * (g_draft + noise),
+                                 dt_safety=None, kn_factor=None, draft_N=scale * (20 + seed) * (g_draft + noise),
                                  fill_mass_kg=2.0 * g_fill, wall_s=wall * scale, steps=STEPS[name],
                                  is_reference=name == "rig",
                                  is_default=name == "mid"))
@@ -50,27 +49,30 @@ def test_points_are_paired_errors_and_speedups():
 
 
 def step_cost_table():
-    """Two rounds per scene and material: the default scene's step 10 ms, the softer one's 8 ms
-    (medians; the second round of each 10 % slower, as a drifting machine makes it)."""
+    """Three rounds per setting and material: a step of fast 8 ms, of the others 10 ms (medians; the
+    second round of each 10 % slower, as a drifting machine makes it)."""
     rows = []
     for material in ("corn-no-rolling", "corn-rolling"):
-        for kn, step_s in ((None, 0.010), (0.25, 0.008)):
+        for name in SETTINGS:
+            step_s = 0.008 if name == "fast" else 0.010
             for rnd, drift in ((1, 1.0), (2, 1.1), (3, 1.0)):
-                rows.append(dict(material=material, preset="default", kn_factor=kn, dt_safety=None, settings="x",
-                                 round=rnd, steps=1000, wall_s=10 * step_s * drift, step_s=step_s * drift))
+                rows.append(dict(material=material, name=name, round=rnd, speed_mm_s=200.0, steps=1000,
+                                 wall_s=1000 * step_s * drift, step_s=step_s * drift))
     return pd.DataFrame(rows)
 
 
 def test_the_speedup_is_read_from_the_one_run_step_costs():
     costs = speed_accuracy.step_costs(step_cost_table())
-    assert costs[("corn-rolling", "default", 0.25, None)] == pytest.approx(0.008)
+    assert costs[("corn-rolling", "fast")] == pytest.approx(0.008)
     pts = speed_accuracy.points(fills(), costs).set_index(["material", "name"])
     fast, mid = pts.loc["corn-rolling", "fast"], pts.loc["corn-rolling", "mid"]
     assert fast.speedup == pytest.approx(100_000 * 0.010 / (10_000 * 0.008)) and fast.speedup_from == "step cost"
     assert mid.speedup == pytest.approx(100_000 / 30_000) and mid.cost_s == pytest.approx(30_000 * 0.010)
-    lost = speed_accuracy.step_costs(step_cost_table().query("kn_factor != 0.25"))  # no cost of fast's scene
-    fast = speed_accuracy.points(fills(), lost).set_index(["material", "name"]).loc["corn-rolling", "fast"]
-    assert fast.speedup_from == "wall time" and fast.speedup == pytest.approx(10.0)
+    lost = speed_accuracy.step_costs(step_cost_table().query("name != 'fast'"))  # no cost of fast: none is read
+    pts = speed_accuracy.points(fills(), lost).set_index(["material", "name"])
+    assert (pts.speedup_from == "wall time").all() and pts.cost_s.isna().all()
+    assert pts.loc["corn-rolling", "fast"].speedup == pytest.approx(10.0)
+    assert pts.loc["corn-rolling", "mid"].speedup == pytest.approx(1000 / 300)
 
 
 def test_the_default_is_the_fastest_setting_within_5_pct_for_both_materials():
@@ -79,9 +81,9 @@ def test_the_default_is_the_fastest_setting_within_5_pct_for_both_materials():
     assert set(pts[pts.within_5pct].name) == {"rig", "mid"}  # fast is 20 % off, slow-bad 30 %
     assert speed_accuracy.chosen_default(pts) == "mid"
     two_seeds = fills().query("not (name == 'mid' and seed == 3)")  # 2 paired seeds are not enough
-    assert speed_accuracy.chosen_default(speed_accuracy.points(two_seeds, costs)) == "rig"
+    assert speed_accuracy.chosen_default(speed_accuracy.points(two_seeds, costs)) is None  # never the reference
     one_material = fills().query("not (name == 'mid' and material == 'corn-rolling')")
-    assert speed_accuracy.chosen_default(speed_accuracy.points(one_material, costs)) == "rig"
+    assert speed_accuracy.chosen_default(speed_accuracy.points(one_material, costs)) is None
 
 
 def test_the_pareto_front_leaves_out_a_slower_and_worse_setting():
@@ -191,9 +193,10 @@ def test_bed_and_overlap_takes_the_largest_overlaps_of_a_fill(tmp_path):
 
 
 def test_the_window_speed_is_the_speed_step_s_second():
-    assert bench.window_speed_mm_s({"preset": "default"}) == 200.0
-    assert bench.window_speed_mm_s({"preset": "default", "speed_mm_s": 10.0}) == 10.0
-    assert bench.window_speed_mm_s({"preset": "rig-speed-step"}) == 10.0
+    assert bench.speed_mm_s_at({"preset": "default"}) == 200.0
+    assert bench.speed_mm_s_at({"preset": "default", "speed_mm_s": 10.0}) == 10.0
+    assert bench.speed_mm_s_at({"preset": "rig-speed-step"}) == 10.0
+    assert bench.speed_mm_s_at({"preset": "rig-speed-step"}, 0.0) == 50.0
 
 
 def test_the_fills_queue_setting_by_setting_as_named_then_seed_by_seed():
@@ -211,12 +214,11 @@ def test_every_setting_makes_a_valid_fill(tmp_path):
         assert len(set(names.values())) == len(names), names
 
 
-def test_the_step_cost_benchmark_times_each_scene_once_per_round():
+def test_the_step_cost_benchmark_drags_each_setting_a_few_thousand_steps_at_its_own_speed():
     from benchmarks import step_cost
     cfg = bench.load_settings(ROOT / "benchmarks/speed_accuracy.toml")
-    scenes = step_cost.scenes(cfg, ["rig", "default", "v50", "kn4", "v50-kn4", "dt16", "d20"])
-    assert scenes == {("default", None, None): ["rig", "default", "v50"], ("default", 0.25, None): ["kn4", "v50-kn4"],
-                      ("default", None, 1.6): ["dt16"], ("coarse-20", 2.0, None): ["d20"]}
+    drag = {n: step_cost.drag_mm(cfg["setting"][n]) for n in ("rig", "v20", "v50", "default", "step-50-10")}
+    assert drag == {"rig": 2.0, "v20": 3.0, "v50": 8.0, "default": 30.0, "step-50-10": 8.0}  # its first speed, 50 mm/s
 
 
 def test_the_step_cost_benchmark_refuses_bad_input(tmp_path):
