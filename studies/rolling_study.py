@@ -2,11 +2,13 @@
 records in the study's folder, the scatter over seeds and the report (postproc/report.py).
 
   /usr/bin/python3 studies/rolling_study.py [--preset default] [--out runs/rolling-study] [--seeds 1 2 3]
-                                            [--speed MM_S] [--in-bed CSV] [--box CSV] [--speed-accuracy PNG]
-                                            [--keep-at MM]
-                                            [--runs runs/fills]
+                                            [--speed MM_S] [--kn-factor X] [--in-bed CSV] [--box CSV]
+                                            [--speed-accuracy PNG] [--keep-at MM] [--runs runs/fills]
 
-Each seed makes its own bed for each material. The fills run as concurrent single-thread processes;
+Each seed makes its own bed for each material. --kn-factor runs both materials with their contact
+stiffness times X (the variants of studies/variants.kn_variant, written to <out>/materials/ under
+the names the speed-accuracy chart gives them, so that its fills are reused from its store): a
+setting of the chart, a numerical choice, not the corn's modulus. The fills run as concurrent single-thread processes;
 a fill whose record is complete is reused and an interrupted one is resumed from its checkpoint, so
 the study can be killed and started again; the fills live in --runs, shared with the domain study
 (its default fills are this study's no-rolling ones). After them the study folder gets what the
@@ -35,7 +37,7 @@ sys.path.insert(0, str(ROOT))
 from postproc import report  # noqa: E402
 from postproc.compare import summarise  # noqa: E402
 from postproc.stats import ratio_interval  # noqa: E402
-from studies import batch  # noqa: E402
+from studies import batch, variants  # noqa: E402
 from yade_scripts import records, validate  # noqa: E402
 from yade_scripts.validate import InputError  # noqa: E402
 
@@ -142,7 +144,8 @@ EXTRAS = (("in_bed", "--in-bed"), ("box", "--box"), ("speed_accuracy", "--speed-
 def command_line(args):
     """Return the study's command, with the project's paths relative to its root and the folder outside it as DIR."""
     parts = ["/usr/bin/python3", "studies/rolling_study.py", "--preset", args.preset, "--seeds", *map(str, args.seeds)]
-    for flag, val in (("--speed", args.speed), ("--dt-safety", args.dt_safety), ("--body-order", args.body_order)):
+    for flag, val in (("--speed", args.speed), ("--kn-factor", args.kn_factor), ("--dt-safety", args.dt_safety),
+                      ("--body-order", args.body_order)):
         parts += [] if val is None else [flag, f"{val:g}" if isinstance(val, float) else str(val)]
     parts += ["--keep-at", *(f"{mm:g}" for mm in args.keep_at)] if args.keep_at else []
     for key, flag in EXTRAS:
@@ -182,6 +185,8 @@ def main():
     ap.add_argument("--preset", default="default")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1])
     ap.add_argument("--speed", type=float, help="drag speed in mm/s (default: the preset's)")
+    ap.add_argument("--kn-factor", type=float, metavar="X", help="both materials' contact stiffness times X "
+                                                                 "(a numerical choice; default: as calibrated)")
     ap.add_argument("--out", default=str(ROOT / "runs" / "rolling-study"), help="the study's folder")
     ap.add_argument("--in-bed", metavar="CSV", help="an in-bed angle table (postproc/in_bed.py --csv) for the report")
     ap.add_argument("--box", metavar="CSV", help="a direct shear box table (calibration/independence.py's summary) "
@@ -197,7 +202,16 @@ def main():
     from yade_scripts.fill import check_keep_at, load_config
     check_keep_at(load_config(args.preset), args.keep_at)  # once, before any fill starts
     out, runs = Path(args.out), Path(args.runs)
-    jobs = batch.store({(name, s): dict(preset=args.preset, material=MATERIALS[name], seed=s,
+    mats = MATERIALS
+    if args.kn_factor is not None:
+        validate.number("--kn-factor", args.kn_factor, lo=1e-4, hi=4.0)
+        for name in MATERIALS:  # the scene's checks before a variant is written
+            batch.run_name(args.preset, MATERIALS[name], 1, None, args.speed, args.dt_safety, args.body_order)
+        mats = {name: variants.kn_variant(path, args.kn_factor, out, f"{path.name} with kn x {args.kn_factor:g} "
+                                          "(studies/rolling_study.py --kn-factor): a numerical choice, not the "
+                                          "corn's modulus")
+                for name, path in MATERIALS.items()}
+    jobs = batch.store({(name, s): dict(preset=args.preset, material=mats[name], seed=s,
                                              speed_mm_s=args.speed, dt_safety=args.dt_safety,
                                              body_order=args.body_order)
                         for s in args.seeds for name in MATERIALS}, runs, batch.where(args), args.keep_at)

@@ -120,6 +120,15 @@ def test_study_refuses_bad_speed(tmp_path, study):
     assert not (tmp_path / "fills").exists()
 
 
+@pytest.mark.parametrize("args, field", [(["--kn-factor", "0"], "--kn-factor"),
+                                         (["--kn-factor", "0.25", "--speed", "0"], "--speed")])
+def test_the_rolling_study_refuses_a_bad_stiffness_factor_before_it_writes_a_variant(tmp_path, args, field):
+    out = tmp_path / "study"
+    res = run_script([ROOT / "studies/rolling_study.py", *args, "--out", out, "--runs", tmp_path / "fills"], tmp_path)
+    check_refused(res, field, out)
+    assert not (tmp_path / "fills").exists()
+
+
 def test_bed_state_refuses_an_unknown_preset(tmp_path):
     out = tmp_path / "state"
     res = run_script([ROOT / "studies/bed_state.py", "--presets", "default", "nosuch", "--out", out], tmp_path)

@@ -227,3 +227,15 @@ def test_the_step_cost_benchmark_refuses_bad_input(tmp_path):
         res = run_script([ROOT / "benchmarks/step_cost.py", *args, "--out", tmp_path / "out"], tmp_path)
         assert res.returncode == 2 and res.stderr.strip().startswith(f"error: {field}:"), res.stderr
         assert not (tmp_path / "out").exists()
+
+
+def test_the_rolling_study_s_kn_variants_are_the_chart_s_fills(tmp_path):
+    """studies/rolling_study.py --kn-factor writes its variants as the chart does (another note, the
+    same physics), so that a study at a chart setting reuses the chart's fills from its store."""
+    from studies import variants
+    cfg = bench.load_settings(ROOT / "benchmarks/speed_accuracy.toml")
+    for base in bench.MATERIALS:
+        chart = bench.job(cfg["setting"]["v100-kn16"], "v100-kn16", base, 2, tmp_path / "chart")
+        study = variants.kn_variant(base, 0.0625, tmp_path / "study", "another note")
+        assert batch.run_name(**chart) == batch.run_name("default", study, seed=2, speed_mm_s=100.0)
+        assert batch.run_name(**chart) != batch.run_name("default", base, seed=2, speed_mm_s=100.0)
