@@ -6,8 +6,8 @@ hours or days apart on a machine whose speed drifts by x 1.2-1.8 within hours (d
   /usr/bin/python3 benchmarks/step_cost.py [--only NAME ...] [--rounds 2] [--out benchmarks/results/speed-accuracy]
 
 Each setting's fill (its preset, material variant, time step and speed, seed 1, its bed from the
-cache) is dragged in a temporary folder over DRAG_MM x its speed at the start / 200 mm/s (at least
-1 mm) plus the fill's last PDR step, so that every setting takes a few thousand steps at its own
+cache) is dragged in a temporary folder over about STEPS steps at its first speed (at least 1 mm)
+and a last PDR step of PDR_MM, so that every setting is timed over as many steps at its own
 speed: the recorders' Python runs once a millimetre, so a step at 200 mm/s carries more of it than
 one at 10 mm/s. Its cost is the wall time per step from the first force sample to the last. A speed
 step's setting is timed at its first speed. The rounds run the settings forward, then backward, so
@@ -16,6 +16,7 @@ other fill) or alone: only its ratios are read. Writes <out>/step-cost.csv, one 
 material and round (material, name, round, speed_mm_s, steps, wall_s, step_s), which
 postproc/speed_accuracy.py reads for the speedups; nothing if a fill fails.
 """
+import math
 import subprocess
 import sys
 import tempfile
@@ -29,15 +30,20 @@ from benchmarks.speed_accuracy import MATERIALS, job, load_settings, speed_mm_s_
 from postproc.records import drag_steps_and_wall, load_fill  # noqa: E402
 from studies import batch, engine  # noqa: E402
 from yade_scripts import materials, records, validate  # noqa: E402
+from yade_scripts.fill import speed_at  # noqa: E402
+from yade_scripts.packing import stable_dt  # noqa: E402
 
-DRAG_MM, AT_MM_S = 30.0, 200.0
-"""a setting at AT_MM_S is dragged DRAG_MM (about 7000 steps of the default scene); a slower one
-proportionally less"""
+STEPS, PDR_MM = 5000, 1.0
+"""the steps of a timed drag, and the PDR step after it: one sample, not the presets' 12 mm (41 000
+steps at 10 mm/s)"""
 
 
-def drag_mm(setting):
-    """Return the timed drag (mm) of a setting: DRAG_MM scaled by its first speed, at least 1 mm."""
-    return max(1.0, round(DRAG_MM * speed_mm_s_at(setting, 0.0) / AT_MM_S))
+def drag_mm(j):
+    """Return the timed drag (mm) of the fill of batch job `j`: STEPS of its time step at its first
+    speed, in whole mm, at least 1."""
+    cfg = batch.job_config(**j)
+    return max(1.0, float(math.ceil(STEPS * stable_dt(cfg["material"], cfg["run"]["dt_safety"])
+                                    * speed_at(cfg["motion"], 0.0) * 1e3)))
 
 
 def step_cost(args, distance_mm):
@@ -46,7 +52,7 @@ def step_cost(args, distance_mm):
     with tempfile.TemporaryDirectory(prefix="step-cost-") as tmp:
         out = Path(tmp) / "fill"
         cmd = engine.WITH_PARENT + ["/usr/bin/python3", str(ROOT / "studies/fill.py"), *map(str, args),
-                                    "--distance", str(distance_mm), "--out", str(out)]
+                                    "--distance", str(distance_mm), "--pdr-step", str(PDR_MM), "--out", str(out)]
         done = subprocess.run(cmd, capture_output=True, text=True)
         if done.returncode:
             tail = (done.stdout + done.stderr).strip().splitlines()[-1:] or [""]
@@ -77,7 +83,8 @@ def main():
         for name in (names if r % 2 == 0 else names[::-1]):
             setting = cfg["setting"][name]
             for base in MATERIALS:
-                steps, wall = step_cost(batch.fill_args(**job(setting, name, base, 1, out)), drag_mm(setting))
+                j = job(setting, name, base, 1, out)
+                steps, wall = step_cost(batch.fill_args(**j), drag_mm(j))
                 rows.append(dict(material=materials.load(base)["name"], name=name, round=r + 1,
                                  speed_mm_s=speed_mm_s_at(setting, 0.0), steps=steps, wall_s=wall, step_s=wall / steps))
                 print(f"round {r + 1} {rows[-1]['material']} {name}: {steps} steps, {1e3 * wall / steps:.2f} ms/step",

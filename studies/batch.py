@@ -44,12 +44,17 @@ def _overrides(seed, distance_mm, speed_mm_s, dt_safety, body_order):
             "motion": {} if speed_mm_s is None else {"speed_m_s": speed_mm_s / 1e3}}
 
 
+def job_config(preset, material=None, seed=1, distance_mm=None, speed_mm_s=None, dt_safety=None, body_order=None):
+    """Return the checked configuration of a fill (material: a file, default the preset's)."""
+    from yade_scripts.fill import load_config
+    return load_config(preset, None if material is None else str(material),
+                       _overrides(seed, distance_mm, speed_mm_s, dt_safety, body_order))
+
+
 def run_name(preset, material=None, seed=1, distance_mm=None, speed_mm_s=None, dt_safety=None, body_order=None):
     """Return the folder name of a fill (material: a file, default the preset's):
     <material name>-s<seed>-<parameters_key>."""
-    from yade_scripts.fill import load_config
-    cfg = load_config(preset, None if material is None else str(material),
-                      _overrides(seed, distance_mm, speed_mm_s, dt_safety, body_order))
+    cfg = job_config(preset, material, seed, distance_mm, speed_mm_s, dt_safety, body_order)
     return f"{cfg['material']['name']}-s{seed}-{parameters_key(cfg)}"
 
 

@@ -38,6 +38,8 @@ def parse(argv):
     ap.add_argument("--start-from", metavar="RUN_DIR", help="start from the last checkpoint of the fill in RUN_DIR, "
                                                             "the same fill up to there but for a later speed step")
     ap.add_argument("--no-figures", action="store_true", help="skip the PNGs")
+    ap.add_argument("--pdr-step", type=float, metavar="MM", help="PDR over the next MM mm of drag after each snapshot "
+                                                                 "mark, the last one after the drag (default: preset)")
     ap.add_argument("--frames", type=float, metavar="MM", help="write frame_<d>mm.csv (the grains, as a snapshot) "
                                                                "every MM mm for an animation: run.frame_every_m "
                                                                "(default: the preset's, none; 0: none)")
@@ -57,6 +59,8 @@ def main(argv=None):
     over["run"].update(dt_safety=args.dt_safety, body_order=args.body_order)
     if args.frames is not None:
         over["run"]["frame_every_m"] = args.frames / 1e3  # range checked in fill.check_config
+    if args.pdr_step is not None:
+        over["run"]["pdr_step_m"] = args.pdr_step / 1e3  # range checked in fill.check_config
     cfg = fill.load_config(args.preset, args.material, over)
     keep_at = fill.check_keep_at(cfg, args.keep_at)
     out = args.out or os.path.join("runs", f"fill-{args.preset}")

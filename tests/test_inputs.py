@@ -51,6 +51,8 @@ FILL_CASES = [  # (arguments, text in the message)
     (["--mode", "floating"], "--mode"),
     (["--path", "missing.csv"], "--path"),
     (["--resume", "--out", "nothing-here"], "--resume"),
+    (["--pdr-step", "0.5"], "--pdr-step"),
+    (["--pdr-step", "80"], "--pdr-step"),
 ]
 
 CALIBRATION_CASES = [

@@ -214,11 +214,17 @@ def test_every_setting_makes_a_valid_fill(tmp_path):
         assert len(set(names.values())) == len(names), names
 
 
-def test_the_step_cost_benchmark_drags_each_setting_a_few_thousand_steps_at_its_own_speed():
+def test_the_step_cost_benchmark_drags_each_setting_a_few_thousand_steps_at_its_own_speed(tmp_path):
+    """The timed drag is step_cost.STEPS steps of the time step the committed reference fill ran at
+    (its meta.json's dt_s; x 4 at kn / 16), at the setting's first speed, in whole mm."""
     from benchmarks import step_cost
     cfg = bench.load_settings(ROOT / "benchmarks/speed_accuracy.toml")
-    drag = {n: step_cost.drag_mm(cfg["setting"][n]) for n in ("rig", "v20", "v50", "default", "step-50-10")}
-    assert drag == {"rig": 2.0, "v20": 3.0, "v50": 8.0, "default": 30.0, "step-50-10": 8.0}  # its first speed, 50 mm/s
+    dt = read_meta(ROOT / "studies/results/rig-speed-reference/store/corn-no-rolling-s1-4e1d74936b")["dt_s"]
+    for name, dt_s, mm_s in (("rig", dt, 10.0), ("default", dt, 200.0), ("v100-kn16", 4 * dt, 100.0),
+                             ("step-50-10", dt, 50.0)):
+        j = bench.job(cfg["setting"][name], name, bench.MATERIALS[0], 1, tmp_path)
+        assert step_cost.drag_mm(j) == math.ceil(step_cost.STEPS * dt_s * mm_s), name
+    assert step_cost.drag_mm(bench.job(cfg["setting"]["rig"], "rig", bench.MATERIALS[0], 1, tmp_path)) == 2.0
 
 
 def test_the_step_cost_benchmark_refuses_bad_input(tmp_path):

@@ -138,7 +138,7 @@ def check_config(cfg):
         v.number("motion.slow_speed_m_s", mo["slow_speed_m_s"] * 1e3, lo=0, lo_open=True, hi=2000)
     v.number("--dt-safety", run["dt_safety"], lo=0.05, hi=3.0)
     v.number("run.snapshot_every_m", run["snapshot_every_m"], lo=run["sample_m"])
-    v.number("run.pdr_step_m", run["pdr_step_m"], lo=run["sample_m"], hi=0.05)
+    v.number("--pdr-step", run["pdr_step_m"] * 1e3, lo=run["sample_m"] * 1e3, hi=50.0)  # in mm, as the option
     v.number("run.checkpoint_every_m", run["checkpoint_every_m"], lo=run["sample_m"])
     if v.choice("run.body_order", run.get("body_order", "stored"), BODY_ORDERS) == "stored":
         run.pop("body_order", None)  # "stored" is spelt by its absence: the fills stored before the option
