@@ -6,8 +6,8 @@ hours or days apart on a machine whose speed drifts by x 1.2-1.8 within hours (d
   /usr/bin/python3 benchmarks/step_cost.py [--only NAME ...] [--rounds 2] [--out benchmarks/results/speed-accuracy]
 
 Each setting's fill (its preset, material variant, time step and speed, seed 1, its bed from the
-cache) is dragged in a temporary folder over about STEPS steps at its first speed (at least 1 mm)
-and a last PDR step of PDR_MM, so that every setting is timed over as many steps at its own
+cache) is dragged in a temporary folder over about STEPS steps at its first speed (at least one
+sample) and a last PDR step of one sample, not the presets' 12 mm (41 000 steps at 10 mm/s), so that every setting is timed over as many steps at its own
 speed: the recorders' Python runs once a millimetre, so a step at 200 mm/s carries more of it than
 one at 10 mm/s. Its cost is the wall time per step from the first force sample to the last. A speed
 step's setting is timed at its first speed. The rounds run the settings forward, then backward, so
@@ -33,26 +33,25 @@ from yade_scripts import materials, records, validate  # noqa: E402
 from yade_scripts.fill import speed_at  # noqa: E402
 from yade_scripts.packing import stable_dt  # noqa: E402
 
-STEPS, PDR_MM = 5000, 1.0
-"""the steps of a timed drag, and the PDR step after it: one sample, not the presets' 12 mm (41 000
-steps at 10 mm/s)"""
+STEPS = 5000
+"""the steps of a timed drag"""
 
 
-def drag_mm(j):
-    """Return the timed drag (mm) of the fill of batch job `j`: STEPS of its time step at its first
-    speed, in whole mm, at least 1."""
-    cfg = batch.job_config(**j)
-    return max(1.0, float(math.ceil(STEPS * stable_dt(cfg["material"], cfg["run"]["dt_safety"])
-                                    * speed_at(cfg["motion"], 0.0) * 1e3)))
+def drag_mm(cfg):
+    """Return the timed drag (mm) of a fill of configuration `cfg` (batch.job_config): STEPS of its
+    time step at its first speed, in whole samples, at least one."""
+    ds = cfg["run"]["sample_m"]
+    drag = STEPS * stable_dt(cfg["material"], cfg["run"]["dt_safety"]) * speed_at(cfg["motion"], 0.0)
+    return 1e3 * ds * max(1, math.ceil(drag / ds))
 
 
-def step_cost(args, distance_mm):
-    """Run one fill of fill.py arguments `args` over distance_mm in a temporary folder; return
-    (steps, wall_s) of its drag (postproc.records.drag_steps_and_wall)."""
+def step_cost(args, distance_mm, pdr_mm):
+    """Run one fill of fill.py arguments `args` over distance_mm and a last PDR step of pdr_mm in a
+    temporary folder; return (steps, wall_s) of its drag (postproc.records.drag_steps_and_wall)."""
     with tempfile.TemporaryDirectory(prefix="step-cost-") as tmp:
         out = Path(tmp) / "fill"
         cmd = engine.WITH_PARENT + ["/usr/bin/python3", str(ROOT / "studies/fill.py"), *map(str, args),
-                                    "--distance", str(distance_mm), "--pdr-step", str(PDR_MM), "--out", str(out)]
+                                    "--distance", str(distance_mm), "--pdr-step", str(pdr_mm), "--out", str(out)]
         done = subprocess.run(cmd, capture_output=True, text=True)
         if done.returncode:
             tail = (done.stdout + done.stderr).strip().splitlines()[-1:] or [""]
@@ -84,7 +83,8 @@ def main():
             setting = cfg["setting"][name]
             for base in MATERIALS:
                 j = job(setting, name, base, 1, out)
-                steps, wall = step_cost(batch.fill_args(**j), drag_mm(j))
+                cfg = batch.job_config(**j)
+                steps, wall = step_cost(batch.fill_args(**j), drag_mm(cfg), 1e3 * cfg["run"]["sample_m"])
                 rows.append(dict(material=materials.load(base)["name"], name=name, round=r + 1,
                                  speed_mm_s=speed_mm_s_at(setting, 0.0), steps=steps, wall_s=wall, step_s=wall / steps))
                 print(f"round {r + 1} {rows[-1]['material']} {name}: {steps} steps, {1e3 * wall / steps:.2f} ms/step",

@@ -222,9 +222,10 @@ def test_the_step_cost_benchmark_drags_each_setting_a_few_thousand_steps_at_its_
     dt = read_meta(ROOT / "studies/results/rig-speed-reference/store/corn-no-rolling-s1-4e1d74936b")["dt_s"]
     for name, dt_s, mm_s in (("rig", dt, 10.0), ("default", dt, 200.0), ("v100-kn16", 4 * dt, 100.0),
                              ("step-50-10", dt, 50.0)):
-        j = bench.job(cfg["setting"][name], name, bench.MATERIALS[0], 1, tmp_path)
-        assert step_cost.drag_mm(j) == math.ceil(step_cost.STEPS * dt_s * mm_s), name
-    assert step_cost.drag_mm(bench.job(cfg["setting"]["rig"], "rig", bench.MATERIALS[0], 1, tmp_path)) == 2.0
+        j = batch.job_config(**bench.job(cfg["setting"][name], name, bench.MATERIALS[0], 1, tmp_path))
+        assert step_cost.drag_mm(j) == pytest.approx(math.ceil(step_cost.STEPS * dt_s * mm_s)), name
+    rig = batch.job_config(**bench.job(cfg["setting"]["rig"], "rig", bench.MATERIALS[0], 1, tmp_path))
+    assert step_cost.drag_mm(rig) == pytest.approx(2.0)
 
 
 def test_the_step_cost_benchmark_refuses_bad_input(tmp_path):
