@@ -26,7 +26,7 @@ ROOT = Path(__file__ if __file__.endswith(".py") else sys.argv[0]).resolve().par
 sys.path.insert(0, str(ROOT))
 import pandas as pd  # noqa: E402
 
-from benchmarks.speed_accuracy import MATERIALS, job, load_settings, speed_mm_s_at  # noqa: E402
+from benchmarks.speed_accuracy import MATERIALS, job, load_settings  # noqa: E402
 from postproc.records import drag_steps_and_wall, load_fill  # noqa: E402
 from studies import batch, engine  # noqa: E402
 from yade_scripts import materials, records, validate  # noqa: E402
@@ -86,7 +86,7 @@ def main():
                 cfg = batch.job_config(**j)
                 steps, wall = step_cost(batch.fill_args(**j), drag_mm(cfg), 1e3 * cfg["run"]["sample_m"])
                 rows.append(dict(material=materials.load(base)["name"], name=name, round=r + 1,
-                                 speed_mm_s=speed_mm_s_at(setting, 0.0), steps=steps, wall_s=wall, step_s=wall / steps))
+                                 speed_mm_s=1e3 * speed_at(cfg["motion"], 0.0), steps=steps, wall_s=wall, step_s=wall / steps))
                 print(f"round {r + 1} {rows[-1]['material']} {name}: {steps} steps, {1e3 * wall / steps:.2f} ms/step",
                       flush=True)
     out.mkdir(parents=True, exist_ok=True)

@@ -206,7 +206,7 @@ def main():
     if args.kn_factor is not None:
         validate.number("--kn-factor", args.kn_factor, lo=1e-4, hi=4.0)
         for name in MATERIALS:  # the scene's checks before a variant is written
-            batch.run_name(args.preset, MATERIALS[name], 1, None, args.speed, args.dt_safety, args.body_order)
+            batch.job_config(args.preset, MATERIALS[name], 1, None, args.speed, args.dt_safety, args.body_order)
         mats = {name: variants.kn_variant(path, args.kn_factor, out, f"{path.name} with kn x {args.kn_factor:g} "
                                           "(studies/rolling_study.py --kn-factor): a numerical choice, not the "
                                           "corn's modulus")
