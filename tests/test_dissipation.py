@@ -9,7 +9,7 @@ import copy
 
 import pytest
 
-from yade_scripts import apparatus, engines, materials, packing, validate
+from yade_scripts import apparatus, collision, engines, materials, packing, validate
 from tests.conftest import ROOT
 
 NO_ROLLING = ROOT / "calibration/materials/corn-no-rolling.toml"
@@ -32,15 +32,6 @@ def viscous_material(e, e_steel=None):
     return materials.check(mat)
 
 
-def scene(O, mat):
-    from yade.wrapper import ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Box_Aabb, NewtonIntegrator
-    g, s = materials.add_to_scene(O, mat)
-    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
-                 materials.interaction_loop(mat, g, s), NewtonIntegrator(gravity=(0, 0, 0), damping=0)]
-    O.dt = 0.05 * packing.stable_dt(mat)
-    return g, s
-
-
 def disc(O, g, x, y, r=0.005):
     from yade import utils
     b = utils.sphere((x, y, 0), r, material=g)
@@ -48,34 +39,32 @@ def disc(O, g, x, y, r=0.005):
     return O.bodies.append(b)
 
 
+def fine_dt(mat):
+    """A twentieth of the fills' stable step: some 90 steps a contact, near continuous time."""
+    return 0.05 * packing.stable_dt(mat)
+
+
 @pytest.mark.parametrize("e", [0.3, 0.6])
 def test_two_discs_rebound_at_the_restitution(yade_O, e):
-    g, _ = scene(yade_O, viscous_material(e))
-    a, b = disc(yade_O, g, -0.0051, 0), disc(yade_O, g, 0.0051, 0)
-    yade_O.bodies[a].state.vel, yade_O.bodies[b].state.vel = (0.1, 0, 0), (-0.1, 0, 0)
-    yade_O.run(4000, True)
-    assert len([i for i in yade_O.interactions if i.isReal]) == 0  # separated
-    v_after = yade_O.bodies[b].state.vel[0] - yade_O.bodies[a].state.vel[0]
-    assert v_after / 0.2 == pytest.approx(e, rel=0.02)
+    mat = viscous_material(e)
+    restitution, steps = collision.rebound(yade_O, mat, fine_dt(mat), 0.005)
+    assert steps > 50
+    assert restitution == pytest.approx(e, rel=0.02)
 
 
 @pytest.mark.parametrize("e, e_steel", [(0.4, None), (0.318, 0.5)])
 def test_a_disc_rebounds_from_the_steel_at_the_steel_restitution(yade_O, e, e_steel):
-    from yade import utils
-    g, s = scene(yade_O, viscous_material(e, e_steel))
-    yade_O.bodies.append(utils.box((0, -0.01, 0), (0.05, 0.01, 0.01), fixed=True, material=s))
-    d = disc(yade_O, g, 0, 0.0051)
-    yade_O.bodies[d].state.vel = (0, -0.1, 0)
-    yade_O.run(4000, True)
-    assert yade_O.bodies[d].state.vel[1] / 0.1 == pytest.approx(e_steel or e, rel=0.02)
+    mat = viscous_material(e, e_steel)
+    assert collision.target_restitution(mat, steel=True) == (e_steel or e)
+    restitution, _ = collision.rebound(yade_O, mat, fine_dt(mat), 0.005, steel=True)
+    assert restitution == pytest.approx(e_steel or e, rel=0.02)
 
 
 def test_without_a_dashpot_the_collision_is_elastic(yade_O):
-    g, _ = scene(yade_O, plain_material())
-    a, b = disc(yade_O, g, -0.0051, 0), disc(yade_O, g, 0.0051, 0)
-    yade_O.bodies[a].state.vel, yade_O.bodies[b].state.vel = (0.1, 0, 0), (-0.1, 0, 0)
-    yade_O.run(4000, True)
-    assert (yade_O.bodies[b].state.vel[0] - yade_O.bodies[a].state.vel[0]) / 0.2 == pytest.approx(1.0, abs=1e-4)
+    mat = plain_material()
+    assert collision.target_restitution(mat) == 1.0
+    restitution, _ = collision.rebound(yade_O, mat, fine_dt(mat), 0.005, phase=0.5)
+    assert restitution == pytest.approx(1.0, abs=1e-4)
 
 
 def test_the_switch_from_the_deposit_keeps_the_damping_ratio(yade_O):
@@ -134,3 +123,25 @@ def test_damping_ratio_inverts_the_restitution():
     for e in (0.1, 0.318, 0.5, 0.9):
         b = materials.damping_ratio(e)
         assert math.exp(-math.pi * b / math.sqrt(1 - b * b)) == pytest.approx(e, rel=1e-12)
+
+
+def test_at_the_default_step_the_dashpot_keeps_the_corn_restitution_within_15_pct(yade_O):
+    """The fills integrate a contact in 4-8 steps (docs/time-step.md): averaged over where in a
+    step the grains first touch, the calibrated material still rebounds within 15 % of its 0.318
+    (benchmarks/results/time-step/restitution: -10 % at the mean grain, 0.8), and never gains
+    energy; a step twice as long (safety 1.6) lets the smallest grains do both."""
+    from yade_scripts import fill
+    mat = materials.load(NO_ROLLING)
+    r_min, r_mean, _ = packing.radius_range(mat)
+    safety = fill.load_config("default")["run"]["dt_safety"]
+    es = [collision.rebound(yade_O, mat, packing.stable_dt(mat, safety), r_mean, phase=k / 8)[0] for k in range(8)]
+    assert sum(es) / 8 == pytest.approx(mat["contact"]["restitution"], rel=0.15)
+    assert max(es) < 1
+    coarse = [collision.rebound(yade_O, mat, packing.stable_dt(mat, 2 * safety), r_min, phase=k / 4)[0]
+              for k in range(4)]
+    assert max(coarse) > 1
+
+
+def test_a_collision_refuses_a_phase_outside_a_step(yade_O):
+    with pytest.raises(ValueError, match="phase: 1 is not in"):
+        collision.rebound(yade_O, plain_material(), 1e-6, 0.005, phase=1)
