@@ -3,7 +3,8 @@ calibrated materials on its seeds, then tables and charts each setting's cost ag
 error from the rig-speed reference, and prints the default the chart picks.
 
   /usr/bin/python3 benchmarks/speed_accuracy.py [--settings benchmarks/speed_accuracy.toml] [--only NAME ...]
-                                                [--seeds 1 2] [--runs DIR] [--out benchmarks/results/speed-accuracy]
+                                                [--family both|no-rolling|rolling] [--seeds 1 2] [--jobs 2]
+                                                [--runs DIR] [--out benchmarks/results/speed-accuracy]
 
 The settings file (benchmarks/speed_accuracy.toml) names the reference, the default and the settings
 (a preset and, where they depart from it, speed_mm_s, dt_safety, kn_factor). The fills run two at a
@@ -12,8 +13,9 @@ meta.json, force.csv and overlap.csv there, what the chart reads, so that a comp
 on a new machine, and a running fill's last checkpoint, where it resumes), the reference's in
 --reference-runs (the rig-speed reference's store, whose fills take hours each at 10 mm/s); a fill
 not yet run is run, or only those of the --only settings, in the order named (seed by seed, both
-materials of a seed together: a queue that starts its most needed fills first), and one that fails
-is reported and left out. A setting's keep_at_mm keeps those checkpoints of its fills
+materials of a seed together: a queue that starts its most needed fills first; --family runs one
+family's fills only, so that two queues of --jobs 1 can share the cores as the fills' lengths
+suggest), and one that fails is reported and left out. A setting's keep_at_mm keeps those checkpoints of its fills
 (studies/fill.py --keep-at; the reference's 550 mm, where its 5 mm/s continuations start). Writes
 <out>/fills.csv from the records of every complete fill of every setting (the mean draft over
 600-800 mm, the fill at 800 mm, the drag's steps and wall time), then points.csv and
@@ -39,6 +41,7 @@ from yade_scripts import materials, records, validate  # noqa: E402
 from yade_scripts.fill import check_keep_at, load_config, speed_at  # noqa: E402
 
 MATERIALS = [ROOT / "calibration/materials/corn-no-rolling.toml", ROOT / "calibration/materials/corn-rolling.toml"]
+FAMILIES = ("both", "no-rolling", "rolling")
 SETTING_KEYS = ["preset", "speed_mm_s", "dt_safety", "kn_factor"]
 RUN_KEYS = ["keep_at_mm"]
 """a setting's keys that change how its fills run, not what they are (not in points.csv)"""
@@ -85,10 +88,16 @@ def job(setting, name, base, seed, out):
                 dt_safety=setting.get("dt_safety"))
 
 
-def queue(names, seeds):
+def queue(names, seeds, family="both"):
     """Return the (setting, material file, seed) of the fills to run, in the order they start: setting
-    by setting as named, seed by seed, both materials of a seed together (a pair complete first)."""
-    return [(n, base, s) for n in names for s in seeds for base in MATERIALS]
+    by setting as named, seed by seed, both materials of a seed together (a pair complete first), or
+    one family's only."""
+    return [(n, base, s) for n in names for s in seeds for base in MATERIALS if family in ("both", kind(base))]
+
+
+def kind(base):
+    """Return the family of material file `base`: "rolling" or "no-rolling"."""
+    return "rolling" if materials.load(base)["rolling"]["enabled"] else "no-rolling"
 
 
 def fill_row(folder):
@@ -118,6 +127,8 @@ def main():
     ap.add_argument("--only", nargs="+", metavar="NAME", help="run these settings only (the table takes every "
                                                                    "setting whose fills are complete)")
     ap.add_argument("--seeds", type=int, nargs="+", help="seeds (default: the settings file's)")
+    ap.add_argument("--family", choices=FAMILIES, default="both",
+                    help="run the fills of this family only (the tables take every complete fill)")
     ap.add_argument("--reference-runs", default=str(REFERENCE_RUNS),
                     help="fill store of the reference setting (default: the rig-speed reference's)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "speed-accuracy"))
@@ -139,7 +150,7 @@ def main():
     jobs = {(n, base, s): job(cfg["setting"][n], n, base, s, out) for n, base, s in queue(names, seeds)}
     store = {key: Path(args.reference_runs if key[0] == cfg["reference"] else args.runs) / batch.run_name(**j)
              for key, j in jobs.items()}
-    todo = queue(args.only or names, seeds)
+    todo = queue(args.only or names, seeds, args.family)
     keep = {n: ["--keep-at", *setting["keep_at_mm"]] if setting.get("keep_at_mm") else []
             for n, setting in cfg["setting"].items()}
     failed = dict(zip(todo, engine.run([(_run, store[k], batch.fill_args(**jobs[k]) + keep[k[0]]) for k in todo],

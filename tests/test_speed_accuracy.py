@@ -203,6 +203,8 @@ def test_the_fills_queue_setting_by_setting_as_named_then_seed_by_seed():
     nr, r = bench.MATERIALS
     assert bench.queue(["v50", "rig"], [1, 2]) == [("v50", nr, 1), ("v50", r, 1), ("v50", nr, 2), ("v50", r, 2),
                                                    ("rig", nr, 1), ("rig", r, 1), ("rig", nr, 2), ("rig", r, 2)]
+    assert bench.queue(["rig"], [2, 3], "rolling") == [("rig", r, 2), ("rig", r, 3)]
+    assert bench.queue(["rig"], [3], "no-rolling") == [("rig", nr, 3)]
 
 
 def test_every_setting_makes_a_valid_fill(tmp_path):
