@@ -7,7 +7,7 @@ and time-step safety, and its chart.
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__ if __file__.endswith(".py") else sys.argv[0]).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 import matplotlib  # noqa: E402
 

@@ -32,13 +32,6 @@ def viscous_material(e, e_steel=None):
     return materials.check(mat)
 
 
-def disc(O, g, x, y, r=0.005):
-    from yade import utils
-    b = utils.sphere((x, y, 0), r, material=g)
-    b.state.blockedDOFs = "zXY"
-    return O.bodies.append(b)
-
-
 def fine_dt(mat):
     """A twentieth of the fills' stable step: some 90 steps a contact, near continuous time."""
     return 0.05 * packing.stable_dt(mat)
@@ -72,7 +65,7 @@ def test_the_switch_from_the_deposit_keeps_the_damping_ratio(yade_O):
     deposit's values must keep its damping ratio (cn scales with sqrt(kn m))."""
     mat = viscous_material(0.3)
     g, s = apparatus.new_scene(yade_O, mat)
-    ids = [disc(yade_O, g, x, 0, 0.005) for x in (-0.00495, 0.00495)]
+    ids = [collision.disc(yade_O, g, (x, 0), 0.005) for x in (-0.00495, 0.00495)]
     yade_O.engines[-1].gravity = (0, 0, 0)
     yade_O.step()
     apparatus.switch_to_material(yade_O, mat, ids)

@@ -13,15 +13,15 @@ import pandas as pd
 import pytest
 
 from studies import batch, engine
-from yade_scripts import guards, materials
+from yade_scripts import collision, guards, materials, packing
 from tests.conftest import ROOT, run_script
-from tests.test_dissipation import disc, plain_material, scene
+from tests.test_dissipation import plain_material
 
 
 def test_overlaps_are_the_pair_overlap_over_the_mean_diameter(yade_O):
     mat = plain_material()
-    g, _ = scene(yade_O, mat)
-    disc(yade_O, g, 0.0, 0.0), disc(yade_O, g, 0.00995, 0.0)  # two 10 mm discs, 0.05 mm into each other
+    g, _ = collision.scene(yade_O, mat, 0.05 * packing.stable_dt(mat))
+    collision.disc(yade_O, g, (0.0, 0.0), 0.005), collision.disc(yade_O, g, (0.00995, 0.0), 0.005)  # 0.05 mm into each other
     assert guards.overlaps(yade_O)[0].size == 0  # no contact before the collider has run
     assert guards.overlap(guards.overlap_row(yade_O, 0.0)) is None
     yade_O.step()

@@ -17,23 +17,17 @@ def rebound(O, mat, dt, radius, phase=0.0, steel=False, speed=SPEED_M_S, max_ste
     without gravity or numerical damping: the separation speed over the approach speed, and the
     steps the contact lasted. The grains first touch `phase` (0 to 1) of a step after the first step."""
     from yade import utils
-    from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, InsertionSortCollider,
-                              NewtonIntegrator)
     if not 0 <= phase < 1:
         raise ValueError(f"phase: {phase} is not in [0, 1)")
-    O.reset()
-    grain, steel_id = materials.add_to_scene(O, mat)
-    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
-                 materials.interaction_loop(mat, grain, steel_id), NewtonIntegrator(gravity=(0, 0, 0), damping=0)]
-    O.dt = dt
+    grain, steel_id = scene(O, mat, dt)
     gap = (1 + phase) * speed * dt  # each body closes speed * dt a step
     if steel:
         O.bodies.append(utils.box((0, -radius, 0), (4 * radius, radius, radius), fixed=True, material=steel_id))
-        ids = [_disc(O, grain, (0, radius + gap), radius, (0, -speed))]
+        ids = [disc(O, grain, (0, radius + gap), radius, (0, -speed))]
         approach = lambda: -O.bodies[ids[0]].state.vel[1]  # noqa: E731
     else:
-        ids = [_disc(O, grain, (-radius - gap, 0), radius, (speed, 0)),
-               _disc(O, grain, (radius + gap, 0), radius, (-speed, 0))]
+        ids = [disc(O, grain, (-radius - gap, 0), radius, (speed, 0)),
+               disc(O, grain, (radius + gap, 0), radius, (-speed, 0))]
         approach = lambda: O.bodies[ids[0]].state.vel[0] - O.bodies[ids[1]].state.vel[0]  # noqa: E731
     v0, steps = approach(), 0
     for _ in range(max_steps):
@@ -54,7 +48,20 @@ def target_restitution(mat, steel=False):
     return c.get("steel_restitution", c["restitution"]) if steel else c["restitution"]
 
 
-def _disc(O, material, xy, radius, vel):
+def scene(O, mat, dt):
+    """Reset O to an empty scene of the material's grain and steel and its contact law, without
+    gravity or numerical damping, at time step dt (s); return (grain_id, steel_id)."""
+    from yade.wrapper import Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, InsertionSortCollider, NewtonIntegrator
+    O.reset()
+    grain, steel = materials.add_to_scene(O, mat)
+    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
+                 materials.interaction_loop(mat, grain, steel), NewtonIntegrator(gravity=(0, 0, 0), damping=0)]
+    O.dt = dt
+    return grain, steel
+
+
+def disc(O, material, xy, radius, vel=(0.0, 0.0)):
+    """Add a disc of `radius` (m) at xy (m) moving at vel (m/s), free in the plane only; return its id."""
     from yade import utils
     b = utils.sphere((xy[0], xy[1], 0), radius, material=material)
     b.state.blockedDOFs = "zXY"
