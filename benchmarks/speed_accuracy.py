@@ -92,7 +92,8 @@ def queue(names, seeds, family="both"):
     """Return the (setting, material file, seed) of the fills to run, in the order they start: setting
     by setting as named, seed by seed, both materials of a seed together (a pair complete first), or
     one family's only."""
-    return [(n, base, s) for n in names for s in seeds for base in MATERIALS if family in ("both", kind(base))]
+    bases = [base for base in MATERIALS if family in ("both", kind(base))]
+    return [(n, base, s) for n in names for s in seeds for base in bases]
 
 
 def kind(base):
