@@ -361,6 +361,11 @@ def plot_stress(fills, name, out):
 # text
 
 
+def _seeds(n, family=""):
+    """Return "1 seed", "3 seeds" or, with a family, "3 rolling seeds"."""
+    return f"{n} {family + ' ' if family else ''}seed{'' if n == 1 else 's'}"
+
+
 def _g(x, digits=3):
     return "n/a" if x is None or not math.isfinite(x) else f"{x:.{digits}g}"
 
@@ -497,8 +502,8 @@ def calibration_section(metas, study_dir, study):
                ("restitution (dashpot)", lambda m: m["contact"].get("restitution", math.nan))]
     lines += _md_table(["contact law", *FAMILIES], [[name, *(_g(get(mats[f]), 4) for f in FAMILIES)]
                                                      for name, get in contact])
-    lines += [""] + [f"- {f} (`{mats[f]['name']}`): {cal[f].get('status', 'no status recorded')}; calibrated "
-                     f"{cal[f].get('date', '?')} at {cal[f].get('git_revision', '?')}." for f in FAMILIES]
+    lines += [""] + [f"- {f} (`{mats[f]['name']}`): {cal[f].get('status', 'no status recorded')} (calibration "
+                     f"of {cal[f].get('date', '?')} at {cal[f].get('git_revision', '?')})." for f in FAMILIES]
     return lines + [""] + box_lines(mats, cal, study_dir, study) + in_bed_lines(mats, cal, study_dir, study)
 
 
@@ -592,8 +597,8 @@ def answer(ratios, metas, fills, dist):
     """Return the answer in two sentences, from the ratio table."""
     speed = drag_label(metas[FAMILIES[0]]["parameters"]["motion"])
     counts = [len(fills[f]) for f in FAMILIES]
-    n = (f"{counts[0]} seeds of each family" if counts[0] == counts[1] else
-         " and ".join(f"{c} {f}" for c, f in zip(counts, FAMILIES)) + " seeds")
+    n = (f"{_seeds(counts[0])} of each family" if counts[0] == counts[1] else
+         " and ".join(_seeds(c, f) for c, f in zip(counts, FAMILIES)))
     q = 0.75 * dist
     draft = ratios.loc["mean_draft_N_last_quarter"]
     verb = _direction(draft, "raises", "lowers", "does not resolvably change", "changes")

@@ -311,3 +311,8 @@ def test_the_study_refuses_a_missing_or_columnless_strength_table_before_any_fil
     assert res.returncode == 2 and res.stderr.splitlines() == [
         f"error: --box: {box} has no column phi_peak_deg (calibration/independence.py --summary writes one)"]
     assert not out.exists() and not runs.exists()
+
+
+def test_the_answer_counts_its_seeds_in_english():
+    assert report._seeds(1) == "1 seed"
+    assert report._seeds(3, "rolling") == "3 rolling seeds"
