@@ -20,6 +20,7 @@ the fills' own wall times instead (speedup_from says which): those ran hours or 
 machine whose speed drifts.
 """
 import sys
+import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__ if __file__.endswith(".py") else sys.argv[0]).resolve().parents[1]
@@ -40,6 +41,8 @@ POINT_COLUMNS = ["material", "name", *SETTING_COLUMNS, "seeds", "wall_s", "steps
                  "is_reference", "is_default", "on_front"]
 TOLERANCE_PCT, MIN_SEEDS = 5.0, 3
 """the default's bound on the draft and fill errors, and the paired seeds it needs (issue 32)"""
+MAIN_JOB_BUDGET_S = 15 * 60.0
+"""the main job's goal: at most 15 min on one core (issue 32); a setting past it is not the default"""
 
 
 def step_costs(table):
@@ -101,19 +104,55 @@ def pareto_front(pts):
     return front
 
 
-def chosen_default(pts):
-    """Return the name of the fastest setting other than the reference (the smallest of its
-    materials' speedups, the larger the better) that is within_5pct for every material, or None:
-    the default the chart picks."""
+def main_job_material():
+    """Return the name of the material the main job fills (studies/presets/default.toml's file)."""
+    preset = tomllib.loads((ROOT / "studies" / "presets" / "default.toml").read_text())
+    return tomllib.loads((ROOT / preset["material"]).read_text())["name"]
+
+
+def main_job_s(pts, material):
+    """Return {setting name: the drag time (s) of its main job}: the cost of the setting's fill of
+    `material` (its steps times its one-run step time), else that fill's own wall time. The main
+    job's set-up and figures are not counted."""
+    g = pts[pts.material == material]
+    return dict(zip(g.name, g.cost_s.where(g.cost_s.notna(), g.wall_s)))
+
+
+def chosen_default(pts, budget_s=MAIN_JOB_BUDGET_S, main_material=None):
+    """Return (name, within) of the default the chart picks among the settings other than the
+    reference whose main job (main_job_s of `main_material`, default main_job_material()) fits
+    `budget_s` (None: no budget): the fastest that is within_5pct for every material (the smallest
+    of its materials' speedups, the larger the better), within=True; if none is, the most accurate
+    that has MIN_SEEDS paired seeds for every material (the smallest of its largest |draft error|
+    and |fill error| over the materials), within=False; (None, False) if no setting qualifies."""
     pts = pts[~pts.is_reference]
-    ok = pts.groupby("name", sort=False).agg(ok=("within_5pct", "all"), n=("material", "size"), speedup=("speedup", "min"))
-    ok = ok[ok.ok & (ok.n == pts.material.nunique())]
-    return None if ok.empty else str(ok.speedup.idxmax())
+    if budget_s is not None:
+        t = main_job_s(pts, main_material or main_job_material())
+        pts = pts[pts.name.isin([n for n, s in t.items() if s <= budget_s])]
+    err = pd.concat([pts.draft_error_pct.abs(), pts.fill_error_pct.abs()], axis=1).max(axis=1)
+    by = pts.assign(err=err, seeded=pts.seeds >= MIN_SEEDS).groupby("name", sort=False).agg(
+        ok=("within_5pct", "all"), seeded=("seeded", "all"), n=("material", "size"), speedup=("speedup", "min"),
+        err=("err", "max"))
+    by = by[by.n == pts.material.nunique()] if len(pts) else by
+    if by.ok.any():
+        return str(by[by.ok].speedup.idxmax()), True
+    by = by[by.seeded & by.err.notna()]
+    return (None, False) if by.empty else (str(by.err.idxmin()), False)
 
 
-def summary(pts):
-    """Return the points as a text table and the default the chart picks."""
-    pick = chosen_default(pts) or f"none within {TOLERANCE_PCT:g} % over {MIN_SEEDS} seeds for every material"
+def summary(pts, budget_s=MAIN_JOB_BUDGET_S):
+    """Return the points as a text table and the default the chart picks, with its main job's drag time."""
+    name, within = chosen_default(pts, budget_s)
+    limit = "" if budget_s is None else f" inside a {budget_s / 60:.3g} min main job"
+    if name is None:
+        pick = f"none: no setting{limit} has {MIN_SEEDS} paired seeds for every material"
+    else:
+        t = main_job_s(pts, main_job_material()).get(name, float("nan"))
+        g = pts[pts.name == name]
+        errors = ", ".join(f"{r.material} draft {r.draft_error_pct:+.1f} %, fill {r.fill_error_pct:+.1f} %"
+                           for r in g.itertuples())
+        pick = (f"{name}" if within else f"none within {TOLERANCE_PCT:g} % over {MIN_SEEDS} seeds for every "
+                f"material{limit}; the most accurate that fits: {name}") + f" ({errors}; main job's drag {t / 60:.1f} min)"
     return f"{pts.to_string(index=False, float_format=lambda x: f'{x:.4g}')}\nthe chart's default: {pick}"
 
 

@@ -79,11 +79,35 @@ def test_the_default_is_the_fastest_setting_within_5_pct_for_both_materials():
     costs = speed_accuracy.step_costs(step_cost_table())
     pts = speed_accuracy.points(fills(), costs)
     assert set(pts[pts.within_5pct].name) == {"rig", "mid"}  # fast is 20 % off, slow-bad 30 %
-    assert speed_accuracy.chosen_default(pts) == "mid"
-    two_seeds = fills().query("not (name == 'mid' and seed == 3)")  # 2 paired seeds are not enough
-    assert speed_accuracy.chosen_default(speed_accuracy.points(two_seeds, costs)) is None  # never the reference
+    assert speed_accuracy.chosen_default(pts) == ("mid", True)
+    # never the reference; with 2 paired seeds mid is not within 5 %, nor with one material: the
+    # most accurate setting with 3 seeds of both is then fast (20 % off against slow-bad's 30 %)
+    two_seeds = fills().query("not (name == 'mid' and seed == 3)")
+    assert speed_accuracy.chosen_default(speed_accuracy.points(two_seeds, costs)) == ("fast", False)
     one_material = fills().query("not (name == 'mid' and material == 'corn-rolling')")
-    assert speed_accuracy.chosen_default(speed_accuracy.points(one_material, costs)) is None
+    assert speed_accuracy.chosen_default(speed_accuracy.points(one_material, costs)) == ("fast", False)
+    assert speed_accuracy.chosen_default(speed_accuracy.points(fills().query("name == 'rig'"), costs)) == (None, False)
+
+
+def test_the_default_s_main_job_fits_the_time_budget():
+    """The main job is the default preset's material's fill: mid's costs 30 000 x 10 ms = 300 s, fast's
+    10 000 x 8 ms = 80 s; without step costs the fills' own wall times (300 and 100 s) count."""
+    costs = speed_accuracy.step_costs(step_cost_table())
+    pts = speed_accuracy.points(fills(), costs)
+    assert speed_accuracy.main_job_material() == "corn-no-rolling"
+    assert speed_accuracy.main_job_s(pts, "corn-no-rolling")["mid"] == pytest.approx(300.0)
+    assert speed_accuracy.chosen_default(pts, budget_s=300.0) == ("mid", True)
+    assert speed_accuracy.chosen_default(pts, budget_s=299.0) == ("fast", False)  # the most accurate that fits
+    assert speed_accuracy.chosen_default(pts, budget_s=79.0) == (None, False)
+    assert speed_accuracy.chosen_default(pts, budget_s=None) == ("mid", True)
+    by_wall = speed_accuracy.points(fills())
+    assert speed_accuracy.chosen_default(by_wall, budget_s=99.0) == (None, False)
+    assert speed_accuracy.chosen_default(by_wall, budget_s=100.0) == ("fast", False)
+    text = speed_accuracy.summary(pts, budget_s=299.0)
+    assert text.endswith("the chart's default: none within 5 % over 3 seeds for every material inside a 4.98 min "
+                         "main job; the most accurate that fits: fast (corn-no-rolling draft +20.0 %, fill +10.0 %, "
+                         "corn-rolling draft +20.0 %, fill +10.0 %; main job's drag 1.3 min)")
+    assert speed_accuracy.summary(pts).splitlines()[-1].startswith("the chart's default: mid (corn-no-rolling draft")
 
 
 def test_the_pareto_front_leaves_out_a_slower_and_worse_setting():
