@@ -39,6 +39,5 @@ def material_variant(base, name, note, out, remove=(), **sections):
 def kn_variant(base, factor, out, note):
     """Return the file of material `base` with kn times `factor` (the variant named "kn-factor"),
     headed by `note`: a softer contact is a numerical choice, not the corn's modulus."""
-    mat = materials.load(base)
-    return material_variant(base, variant_name(mat, "kn-factor", factor), note, out,
-                            contact={"kn_N_m": mat["contact"]["kn_N_m"] * factor})
+    mat = materials.kn_scaled(materials.load(base), factor)
+    return material_variant(base, mat["name"], note, out, contact={"kn_N_m": mat["contact"]["kn_N_m"]})

@@ -11,6 +11,7 @@ from postproc import speed_accuracy, stability
 from postproc.records import bed_and_overlap, read_meta
 from scipy import stats
 from studies import batch
+from yade_scripts import fill
 from tests.conftest import ROOT, run_script
 from yade_scripts.validate import InputError
 
@@ -272,3 +273,27 @@ def test_the_rolling_study_s_kn_variants_are_the_chart_s_fills(tmp_path):
         study = variants.kn_variant(base, 0.0625, tmp_path / "study", "another note")
         assert batch.run_name(**chart) == batch.run_name("default", study, seed=2, speed_mm_s=100.0)
         assert batch.run_name(**chart) != batch.run_name("default", base, seed=2, speed_mm_s=100.0)
+
+
+def test_a_preset_s_kn_factor_is_the_chart_s_kn_variant(tmp_path, monkeypatch):
+    """A preset's [contact] kn_factor runs any material as the chart's kn variant of it (name and
+    stiffness), so that a preset at a chart setting is that setting's fill in the store; a factor
+    out of range or an unknown key is refused, naming the field."""
+    import shutil
+    for f in fill.PRESETS.glob("*.toml"):
+        shutil.copy(f, tmp_path)
+    (tmp_path / "soft.toml").write_text('base = "default"\n[motion]\nspeed_m_s = 0.1\n[contact]\nkn_factor = 0.0625\n')
+    cfg = bench.load_settings(ROOT / "benchmarks/speed_accuracy.toml")
+    charts = {base: bench.job(cfg["setting"]["v100-kn16"], "v100-kn16", base, 2, tmp_path / "chart")
+              for base in bench.MATERIALS}
+    monkeypatch.setattr(fill, "PRESETS", tmp_path)
+    for base, chart in charts.items():
+        soft = fill.load_config("soft", base)
+        assert soft["material"]["contact"]["kn_N_m"] == 0.0625 * fill.load_config("default", base)["material"]["contact"]["kn_N_m"]
+        assert "contact" not in soft
+        assert batch.run_name("soft", base, seed=2) == batch.run_name(**chart)
+    for text, field in (("kn_factor = 0.0", "contact.kn_factor"), ("kn_factor = 5.0", "contact.kn_factor"),
+                        ("kn = 0.5", "contact.kn")):
+        (tmp_path / "bad.toml").write_text(f'base = "default"\n[contact]\n{text}\n')
+        with pytest.raises(fill.v.InputError, match=f"^{field}:"):
+            fill.load_config("bad")

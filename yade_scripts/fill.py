@@ -7,6 +7,8 @@ Assumptions of the scene (sources in the preset, material file and modules):
     bed's mean surface (packing: column tops over the whole struck-off bed);
   - constant horizontal drag speed (optionally one step down to `slow_speed_m_s` from `slow_from_m` on:
     the rig's speed at depth after a faster approach), vertical motion prescribed (default) or free (motion.py);
+  - the material file's contact stiffness, times the preset's `contact.kn_factor` if it has one (a
+    numerical choice for a shorter run, not the corn's modulus);
   - fixed time step packing.stable_dt with the preset's safety factor; Cundall damping from the material file;
   - records sampled by displacement; PDR over `pdr_step_m` after every snapshot mark;
   - runtime guards (guards.py) stop a drag whose numerics fail, keeping the records to the stop.
@@ -33,6 +35,7 @@ PRESETS = ROOT / "studies" / "presets"
 SECTIONS = {
     "material": None,
     "particles": {"d_mean_m", "d_spread"},
+    "contact": {"kn_factor"},
     "bed": {"length_m", "depth_m", "overfill_m", "seed", "cut_from", "top_lift_m"},
     "bucket": set(bucket_mod.DEFAULTS),
     "motion": {"mode", "speed_m_s", "start_x_m", "engage_m", "dig_angle_deg", "max_depth_m",
@@ -84,7 +87,7 @@ def load_config(preset="default", material=None, overrides=None):
         pbed = read_preset(v.choice("bed.cut_from", parent, preset_names()))
         if any(pbed["bed"].get(k) != cfg["bed"].get(k) for k in ("depth_m", "overfill_m", "top_lift_m")) \
                 or "cut_from" in pbed["bed"] \
-                or pbed.get("particles") != cfg.get("particles"):
+                or any(pbed.get(k) != cfg.get(k) for k in ("particles", "contact")):
             raise v.InputError(f"bed.cut_from: preset {parent}'s bed is not this one's made longer "
                                "(only the length may differ)")
         cfg["bed"]["cut_from"] = {"preset": parent, "length_m": pbed["bed"]["length_m"]}
@@ -94,6 +97,12 @@ def load_config(preset="default", material=None, overrides=None):
     mat = materials.load(mat_path if mat_path.is_absolute() or mat_path.exists() else ROOT / mat_path)
     for k, val in cfg.get("particles", {}).items():
         mat["particles"][k] = val
+    contact = cfg.pop("contact", {})
+    v.known_keys("contact", contact, SECTIONS["contact"])
+    if contact.get("kn_factor", 1.0) != 1.0:
+        # the material's variant, as the speed-accuracy chart's fills have it (studies/variants.kn_variant):
+        # the same scene is the same fill in the store, whichever way it was asked for
+        mat = materials.kn_scaled(mat, v.number("contact.kn_factor", contact["kn_factor"], lo=1e-4, hi=4.0))
     cfg["material"] = materials.check(mat, mat.get("name", "material"))
     return check_config(cfg)
 

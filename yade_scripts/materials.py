@@ -178,6 +178,17 @@ def add_to_scene(O, mat, law=None):
     return grain, steel
 
 
+def kn_scaled(mat, factor):
+    """Return a copy of material `mat` with its contact stiffness kn times `factor`, named
+    <name>-kn-factor-<factor>: a softer contact is a numerical choice (a shorter run), not the
+    corn's modulus (benchmarks/speed_accuracy.toml; Lommen, Schott & Lodewijks 2014)."""
+    v.number("kn_factor", factor, lo=1e-4, hi=4.0)
+    scaled = {k: dict(val) if isinstance(val, dict) else val for k, val in mat.items()}
+    scaled["contact"]["kn_N_m"] = mat["contact"]["kn_N_m"] * factor
+    scaled["name"] = f"{mat['name']}-kn-factor-{factor:g}"
+    return scaled
+
+
 def scale_stiffness(O, factor, mass_factor=1.0):
     """Multiply every material's young and every existing contact's kn, ks (and kr) by `factor`,
     and a dashpot's cn by sqrt(factor * mass_factor), the change of sqrt(m* kn) when the grains'
