@@ -17,8 +17,9 @@ materials of a seed together: a queue that starts its most needed fills first; -
 family's fills only, so that two queues of --jobs 1 can share the cores as the fills' lengths
 suggest), and one that fails is reported and left out. A setting's keep_at_mm keeps those checkpoints of its fills
 (studies/fill.py --keep-at; the reference's 550 mm, where its 5 mm/s continuations start). Writes
-<out>/fills.csv from the records of every complete fill of every setting (the mean draft over
-600-800 mm, the fill at 800 mm, the drag's steps and wall time), then points.csv and
+<out>/fills.csv from the records of every complete fill of every setting and seed, the settings
+file's and --seeds' (the mean draft over 600-800 mm, the fill at 800 mm, the drag's steps and wall
+time), then points.csv and
 speed-accuracy.png from it and from <out>/step-cost.csv, the one-run step times of
 benchmarks/step_cost.py that give the speedups (postproc/speed_accuracy.py, which rebuilds them
 alone), and the drag-speed sweep of the settings that change the reference's drag speed only:
@@ -127,7 +128,8 @@ def main():
     ap.add_argument("--settings", default=str(ROOT / "benchmarks" / "speed_accuracy.toml"))
     ap.add_argument("--only", nargs="+", metavar="NAME", help="run these settings only (the table takes every "
                                                                    "setting whose fills are complete)")
-    ap.add_argument("--seeds", type=int, nargs="+", help="seeds (default: the settings file's)")
+    ap.add_argument("--seeds", type=int, nargs="+", help="seeds to run (default: the settings file's; the tables "
+                                                          "take every complete fill of these and the file's seeds)")
     ap.add_argument("--family", choices=FAMILIES, default="both",
                     help="run the fills of this family only (the tables take every complete fill)")
     ap.add_argument("--reference-runs", default=str(REFERENCE_RUNS),
@@ -148,7 +150,8 @@ def main():
         raise validate.InputError(f"--only: {' '.join(args.only)} names a setting twice")
     seeds, out = args.seeds or cfg["seeds"], Path(args.out)
     family = {base: materials.load(base)["name"] for base in MATERIALS}
-    jobs = {(n, base, s): job(cfg["setting"][n], n, base, s, out) for n, base, s in queue(names, seeds)}
+    tabled = sorted(set(cfg["seeds"]) | set(seeds))  # a command that runs some seeds tables them all
+    jobs = {(n, base, s): job(cfg["setting"][n], n, base, s, out) for n, base, s in queue(names, tabled)}
     store = {key: Path(args.reference_runs if key[0] == cfg["reference"] else args.runs) / batch.run_name(**j)
              for key, j in jobs.items()}
     todo = queue(args.only or names, seeds, args.family)

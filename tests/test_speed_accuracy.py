@@ -297,3 +297,20 @@ def test_a_preset_s_kn_factor_is_the_chart_s_kn_variant(tmp_path, monkeypatch):
         (tmp_path / "bad.toml").write_text(f'base = "default"\n[contact]\n{text}\n')
         with pytest.raises(fill.v.InputError, match=f"^{field}:"):
             fill.load_config("bad")
+
+
+def test_a_command_that_runs_one_seed_tables_every_seed(tmp_path):
+    """benchmarks/speed_accuracy.py --seeds 2 runs seed 2's fills only, but its tables take every
+    complete fill of the settings file's seeds too: here the committed stores' fills, all complete
+    for the reference's seeds 1 and 2, so that nothing runs."""
+    out = tmp_path / "chart"
+    res = run_script([ROOT / "benchmarks/speed_accuracy.py", "--only", "rig", "--seeds", "2", "--jobs", "1",
+                      "--runs", ROOT / "benchmarks/results/speed-accuracy/store", "--out", out,
+                      "--stability", tmp_path / "stability"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    fills = pd.read_csv(out / "fills.csv")
+    for material in ("corn-no-rolling", "corn-rolling"):
+        assert set(fills[(fills.name == "rig") & (fills.material == material)].seed) >= {1, 2}
+        assert 1 in set(fills[(fills.name == "kn16") & (fills.material == material)].seed)
+    pts = pd.read_csv(out / "points.csv")
+    assert (pts[pts.name == "rig"].seeds >= 2).all()
